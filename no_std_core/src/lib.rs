@@ -1,0 +1,47 @@
+//! # morphmatch-core
+//!
+//! The allocation-free heart of morphmatch, an implementation of "Motion Retrieval Based on Energy
+//! Morphing" (Tam, Zheng, Corbyn, Lau): per joint, a time series of 3-D samples is simplified by
+//! Douglas-Peucker into weighted key points `<x, y, z, t, m>`, and two motions are compared by the
+//! weighted sum over joints of the Earth Mover's Distance between their key points (the paper's
+//! eq. 1-3).
+//!
+//! ## Guarantees
+//!
+//! - `#![no_std]`, no `alloc`, `#![forbid(unsafe_code)]`: it builds for `thumbv7em-none-eabihf`.
+//! - **No panics on any input.** Every public function validates its input (lengths, NaN,
+//!   infinity, capacities) and returns a typed error. The only documented panics are compile-time
+//!   capacity assertions.
+//! - **Bounded memory.** All storage is caller-provided or sized by const generics; exceeding a
+//!   capacity is an error such as [`error::SimplifyError::CapacityExceeded`], never a silent
+//!   truncation.
+//! - **Cost.** Batch Douglas-Peucker is O(n * k) for n samples and k key points; one EMD between
+//!   feature sets of sizes n and m is O(n m) per simplex pivot with O(N^2) memory
+//!   ([`emd::EmdSolver`]).
+//!
+//! ## Modules
+//!
+//! - [`motion`]: samples, frames, timestamps, angle unwrapping and circular differences.
+//! - [`simplify`]: batch Douglas-Peucker into key points with masses.
+//! - [`emd`]: the paper's ground distance (eq. 3) and an exact transportation simplex.
+//! - [`distance`]: the motion distance (eq. 1), lower bounds and early abandoning.
+//! - [`error`]: the error enums.
+//!
+//! ## Out of scope
+//!
+//! - Reading files, threads, clocks, allocation: the std front-end `morphmatch` does those.
+//! - Euler-angle conversion and skeleton semantics: a joint is three numbers and a [`motion::JointKind`].
+#![cfg_attr(not(test), no_std)]
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod distance;
+pub mod emd;
+pub mod error;
+pub mod motion;
+pub mod simplify;
+
+pub use distance::{Distance, JointMetric};
+pub use emd::{EmdSolver, Ground};
+pub use error::{DistanceError, EmdError, SimplifyError};
+pub use motion::{Feature, Instant, JointKind, Sample};

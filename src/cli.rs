@@ -1,0 +1,120 @@
+//! The command line: clap derive definitions, validated into configurations, and dispatch.
+//!
+//! Errors print as `morphmatch: context: cause`; exit codes are [`EXIT_OK`], [`EXIT_NOT_FOUND`]
+//! and [`EXIT_ERROR`]. A closed stdout pipe exits quietly.
+
+use std::io::{self, Write};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use crate::bench;
+
+/// Success.
+pub const EXIT_OK: u8 = 0;
+/// Nothing found, where that is meaningful.
+pub const EXIT_NOT_FOUND: u8 = 1;
+/// An error.
+pub const EXIT_ERROR: u8 = 2;
+
+/// Motion matching by Earth Mover's Distance over Douglas-Peucker key points.
+///
+/// With no command, runs the demo on the bundled clips.
+#[derive(Debug, Parser)]
+#[command(name = "morphmatch", version, about, long_about = None)]
+pub struct Cli {
+    /// The command to run; none runs the demo on the bundled clips.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Benchmarks that print figures.
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
+}
+
+/// Parse the process's arguments, run, and map the outcome to an exit code.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => ExitCode::from(code),
+        Err(e) => {
+            if is_broken_pipe(&e) {
+                return ExitCode::from(EXIT_OK);
+            }
+            let _ = writeln!(io::stderr(), "morphmatch: {e:#}");
+            ExitCode::from(EXIT_ERROR)
+        }
+    }
+}
+
+/// Run one parsed command line.
+pub fn run(cli: Cli) -> Result<u8, Error> {
+    match cli.command {
+        None => crate::tour::run(),
+        Some(Command::Bench(b)) => bench::run(b),
+    }
+}
+
+/// A command's failure: a context chain ending in a cause, displayed `context: cause`.
+#[derive(Debug)]
+pub struct Error {
+    context: Vec<String>,
+    cause: Box<dyn std::error::Error + Send + Sync>,
+}
+
+impl Error {
+    /// An error from its cause.
+    pub fn new(cause: impl Into<Box<dyn std::error::Error + Send + Sync>>) -> Self {
+        Error {
+            context: Vec::new(),
+            cause: cause.into(),
+        }
+    }
+
+    /// Add a context line in front (e.g. a file name).
+    pub fn context(mut self, c: impl Into<String>) -> Self {
+        self.context.insert(0, c.into());
+        self
+    }
+
+    /// The cause.
+    pub fn cause(&self) -> &(dyn std::error::Error + Send + Sync + 'static) {
+        &*self.cause
+    }
+}
+
+impl std::fmt::Display for Error {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for c in &self.context {
+            write!(f, "{c}: ")?;
+        }
+        write!(f, "{}", self.cause)
+    }
+}
+
+impl<E: std::error::Error + Send + Sync + 'static> From<E> for Error {
+    fn from(e: E) -> Self {
+        Error::new(e)
+    }
+}
+
+fn is_broken_pipe(e: &Error) -> bool {
+    e.cause()
+        .downcast_ref::<io::Error>()
+        .is_some_and(|io| io.kind() == io::ErrorKind::BrokenPipe)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn cli_debug_assert() {
+        Cli::command().debug_assert();
+    }
+}

@@ -1,0 +1,14 @@
+//! # morphmatch
+//!
+//! The std front-end of morphmatch: it reads motion (BVH, ASF/AMC, delimited text), turns clips
+//! into Douglas-Peucker features with the `no_std` core [`morphmatch_core`], and compares them by
+//! the Earth Mover's Distance of "Motion Retrieval Based on Energy Morphing" (Tam, Zheng, Corbyn,
+//! Lau). The matching itself lives in the core; this crate never reimplements it.
+//!
+//! Modules: [`cli`] (the command line), [`bench`] (benchmark commands that print figures).
+
+pub mod bench;
+pub mod cli;
+pub mod tour;
+
+pub use morphmatch_core as core;

@@ -24,3 +24,8 @@ impl<const N: usize> EmdSolver<N> {
         Err(EmdError::Empty)
     }
 }
+
+/// Ground distance, paper eq. 3.
+pub fn ground_distance(_a: &Feature, _b: &Feature, _g: &Ground) -> f32 {
+    0.0
+}

@@ -34,6 +34,12 @@ pub enum Command {
     /// Benchmarks that print figures.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// Describe motion files: format, joints, channels, frames, frame rate, duration.
+    Info(crate::commands::info::InfoArgs),
+    /// Douglas-Peucker key points and features of each joint of a motion file.
+    Features(crate::commands::features::FeaturesArgs),
+    /// Write a motion file's frames as delimited text (`joint.channel` header, time column).
+    Convert(crate::commands::convert::ConvertArgs),
 }
 
 /// Parse the process's arguments, run, and map the outcome to an exit code.
@@ -56,6 +62,9 @@ pub fn run(cli: Cli) -> Result<u8, Error> {
     match cli.command {
         None => crate::tour::run(),
         Some(Command::Bench(b)) => bench::run(b),
+        Some(Command::Info(a)) => crate::commands::info::run(&a),
+        Some(Command::Features(a)) => crate::commands::features::run(&a),
+        Some(Command::Convert(a)) => crate::commands::convert::run(&a),
     }
 }
 

@@ -9,6 +9,11 @@
 
 pub mod bench;
 pub mod cli;
+pub mod commands;
+pub mod formats;
+pub mod manifest;
+pub mod motion;
 pub mod tour;
+pub mod weights;
 
 pub use morphmatch_core as core;

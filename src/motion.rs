@@ -86,6 +86,7 @@ pub struct Clip {
     times: Option<Vec<f64>>,
     first_frame: usize,
     frames: usize,
+    ignored: Vec<String>,
 }
 
 impl Clip {
@@ -136,6 +137,7 @@ impl Clip {
             times: None,
             first_frame: 0,
             frames,
+            ignored: Vec::new(),
         })
     }
 
@@ -222,6 +224,11 @@ impl Clip {
     /// The index, in the source file, of this clip's frame 0 (after [`Clip::range`]).
     pub fn first_frame(&self) -> usize {
         self.first_frame
+    }
+
+    /// Columns of the file that were not read (delimited text with unknown column names).
+    pub fn ignored_columns(&self) -> &[String] {
+        &self.ignored
     }
 
     /// Translation tracks kept apart.
@@ -508,6 +515,7 @@ impl ClipBuilder {
             times,
             first_frame: 0,
             frames: self.frames,
+            ignored: h.ignored,
         })
     }
 }

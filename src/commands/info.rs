@@ -66,6 +66,12 @@ pub fn report(clip: &Clip) -> String {
             .collect();
         s.push_str(&format!("  translation (kept apart): {}\n", t.join(" ")));
     }
+    if !clip.ignored_columns().is_empty() {
+        s.push_str(&format!(
+            "  ignored columns: {}\n",
+            clip.ignored_columns().join(" ")
+        ));
+    }
     s.push_str(&format!(
         "  frames: {}\n  fps: {}{}\n  duration: {:.3} s\n",
         clip.frame_count(),

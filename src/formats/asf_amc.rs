@@ -593,7 +593,7 @@ impl<R: BufRead> AmcReader<R> {
     }
 
     fn bone_values(&mut self, out: &mut StreamFrame) -> Result<(), FormatError> {
-        let l = trim_eol(&self.line);
+        let l = self.line.as_str();
         let (rest, name) =
             bone_line(l).map_err(|e| to_format_error(&self.file, l, self.line_no, e))?;
         let Some((idx, targets)) = self.bones.get(name) else {

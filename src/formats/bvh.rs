@@ -492,7 +492,8 @@ pub fn parse_str(text: &str, file: &str) -> Result<Clip, FormatError> {
                 ));
             }
             values.clear();
-            frame_values(l, n, &mut values).map_err(|e| to_format_error(file, l, line_no, e))?;
+            frame_values(line, n, &mut values)
+                .map_err(|e| to_format_error(file, line, line_no, e))?;
             dec.decode(&values, &sh, &mut frame);
             b.push(&frame);
             found += 1;
@@ -612,8 +613,9 @@ impl<R: BufRead> BvhReader<R> {
             }
             self.values.clear();
             let n = self.header.channel_count();
-            frame_values(l, n, &mut self.values)
-                .map_err(|e| to_format_error(&self.file, l, self.line_no, e))?;
+            let line = &self.line;
+            frame_values(line, n, &mut self.values)
+                .map_err(|e| to_format_error(&self.file, line, self.line_no, e))?;
             self.found += 1;
             return Ok(Some(&self.values));
         }

@@ -52,11 +52,13 @@ fn convert_pipes_into_info_and_features() {
         .stdout(Stdio::piped())
         .spawn()
         .unwrap();
+    let pipe = conv.stdout.take().unwrap();
     let out = bin()
         .args(["info", "--json", "-"])
-        .stdin(conv.stdout.unwrap())
+        .stdin(pipe)
         .output()
         .unwrap();
+    assert!(conv.wait().unwrap().success());
     assert!(
         out.status.success(),
         "{}",

@@ -342,31 +342,51 @@ pub fn header(i: &str) -> PResult<'_, Header> {
     ))
 }
 
-/// One frame line of exactly `n` values, appended to `out`.
+/// One frame line of exactly `n` values separated by blanks, appended to `out`.
+///
+/// This is the hot loop of BVH reading: it walks the line's bytes with an index and converts
+/// each value with [`super::lex::fast_f32`] (Clinger's exact fast path), falling back to the
+/// general [`number`] parser for the rest.
 pub fn frame_values<'a>(i: &'a str, n: usize, out: &mut Vec<f32>) -> PResult<'a, ()> {
-    let (mut r, _) = blanks(i)?;
+    let b = i.as_bytes();
+    let blank = |p: &mut usize| {
+        while matches!(b.get(*p), Some(b' ' | b'\t')) {
+            *p += 1;
+        }
+    };
+    let mut p = 0;
+    blank(&mut p);
+    out.reserve(n);
     for k in 0..n {
-        match number(r) {
-            Ok((r2, v)) => {
-                out.push(v);
-                let (r2, sep) = blanks(r2)?;
-                if sep.is_empty() && k + 1 < n && !r2.is_empty() && !r2.starts_with(['\r', '\n']) {
-                    return PErr::fail(r2, "a blank between values");
+        let v = match super::lex::fast_f32(&b[p..]) {
+            (len, Some(v)) => {
+                p += len;
+                v
+            }
+            _ => match number(&i[p..]) {
+                Ok((r, v)) => {
+                    p = i.len() - r.len();
+                    v
                 }
-                r = r2;
-            }
-            Err(nom::Err::Error(_)) => {
-                return PErr::fail(
-                    r,
-                    format!("{n} channel values (value {} is missing or bad)", k + 1),
-                )
-            }
-            Err(e) => return Err(e),
+                Err(nom::Err::Error(_)) => {
+                    return PErr::fail(
+                        &i[p..],
+                        format!("{n} channel values (value {} is missing or bad)", k + 1),
+                    )
+                }
+                Err(e) => return Err(e),
+            },
+        };
+        out.push(v);
+        let before = p;
+        blank(&mut p);
+        if p == before && k + 1 < n && !matches!(b.get(p), None | Some(b'\r' | b'\n')) {
+            return PErr::fail(&i[p..], "a blank between values");
         }
     }
-    match line_end(r) {
+    match line_end(&i[p..]) {
         Ok(x) => Ok(x),
-        Err(_) => PErr::fail(r, format!("end of line after {n} channel values")),
+        Err(_) => PErr::fail(&i[p..], format!("end of line after {n} channel values")),
     }
 }
 

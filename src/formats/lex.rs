@@ -49,8 +49,59 @@ fn scan_number(s: &[u8]) -> usize {
     i
 }
 
+/// Powers of ten exactly representable in `f32` (5^10 < 2^24).
+const POW10: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+
+/// One pass over a plain decimal `[+-]digits[.digits]`: its length, and its value by Clinger's
+/// fast path when the digits, read as an integer m, stay below 2^24 and the fraction has at most
+/// 10 digits: `m / 10^k` is then two exact `f32` values and one correctly rounded division, so
+/// it equals the standard parser's result. `None` as the value (exponents, long mantissas) sends
+/// the caller to the standard parser.
+pub fn fast_f32(s: &[u8]) -> (usize, Option<f32>) {
+    let (neg, start) = match s.first() {
+        Some(b'-') => (true, 1),
+        Some(b'+') => (false, 1),
+        _ => (false, 0),
+    };
+    // Digits accumulate in u64 without per-digit checks; the bound is checked once at the end.
+    let mut m: u64 = 0;
+    let mut i = start;
+    while let Some(d) = s.get(i).map(|b| b.wrapping_sub(b'0')).filter(|d| *d < 10) {
+        m = m.wrapping_mul(10).wrapping_add(u64::from(d));
+        i += 1;
+    }
+    let int_digits = i - start;
+    let mut k = 0usize;
+    if s.get(i) == Some(&b'.') {
+        let f = i + 1;
+        let mut j = f;
+        while let Some(d) = s.get(j).map(|b| b.wrapping_sub(b'0')).filter(|d| *d < 10) {
+            m = m.wrapping_mul(10).wrapping_add(u64::from(d));
+            j += 1;
+        }
+        if int_digits > 0 || j > f {
+            k = j - f;
+            i = j;
+        }
+    }
+    let digits = int_digits + k;
+    if digits == 0
+        || digits > 19
+        || m >= 1 << 24
+        || k >= POW10.len()
+        || matches!(s.get(i), Some(b'e' | b'E'))
+    {
+        return (i, None);
+    }
+    let v = (m as f32) / POW10[k];
+    (i, Some(if neg { -v } else { v }))
+}
+
 /// A finite decimal number, as `f32`.
 pub fn number(i: &str) -> PResult<'_, f32> {
+    if let (n, Some(v)) = fast_f32(i.as_bytes()) {
+        return Ok((&i[n..], v));
+    }
     let n = scan_number(i.as_bytes());
     if n == 0 {
         return Err(nom::Err::Error(PErr::new(i, "a number")));
@@ -159,6 +210,32 @@ mod tests {
         assert!(matches!(number("-"), Err(nom::Err::Error(_))));
         assert!(matches!(number("1e999"), Err(nom::Err::Failure(_))));
         assert_eq!(number_f64("642926216"), Ok(("", 642926216.0)));
+    }
+
+    #[test]
+    fn fast_path_equals_std() {
+        let mut rng = fastrand::Rng::with_seed(3);
+        for _ in 0..200_000 {
+            let int = rng.u32(0..100_000);
+            let digits = rng.usize(0..8);
+            let frac: String = (0..digits)
+                .map(|_| char::from(b'0' + rng.u8(0..10)))
+                .collect();
+            let sign = if rng.bool() { "-" } else { "" };
+            let s = if digits == 0 {
+                format!("{sign}{int}")
+            } else {
+                format!("{sign}{int}.{frac}")
+            };
+            let want: f32 = s.parse().unwrap();
+            assert_eq!(number(&s).unwrap().1.to_bits(), want.to_bits(), "{s}");
+        }
+        assert_eq!(fast_f32(b"16777216").1, None);
+        assert_eq!(fast_f32(b"1e5").1, None);
+        assert_eq!(fast_f32(b"."), (0, None));
+        assert_eq!(fast_f32(b"-"), (1, None));
+        assert_eq!(fast_f32(b"-.5 "), (3, Some(-0.5)));
+        assert_eq!(number("-0.0").unwrap().1.to_bits(), (-0.0f32).to_bits());
     }
 
     #[test]

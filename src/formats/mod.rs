@@ -282,7 +282,7 @@ pub fn read_line_capped<R: BufRead + ?Sized>(
         if chunk.is_empty() {
             break;
         }
-        let (take, done) = match memchr(b'\n', chunk) {
+        let (take, done) = match memchr::memchr(b'\n', chunk) {
             Some(i) => (i + 1, true),
             None => (chunk.len(), false),
         };
@@ -320,10 +320,6 @@ pub fn read_line_capped<R: BufRead + ?Sized>(
             ))
         }
     }
-}
-
-fn memchr(needle: u8, hay: &[u8]) -> Option<usize> {
-    hay.iter().position(|&b| b == needle)
 }
 
 /// `line` without its line end (`\n` or `\r\n`).

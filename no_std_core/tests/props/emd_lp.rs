@@ -1,0 +1,96 @@
+//! The core's EMD equals the optimum of the independent LP oracle (issue 2: within 1e-4 relative,
+//! or 1e-4 absolute when the optimum is below 1, on at least 1,000 random problems with the
+//! degenerate ones among them).
+//!
+//! One solver is reused across all cases of a property, as a caller would reuse it, so state
+//! left over from a previous problem (of another size) is exercised too; a mismatch also reports
+//! what a fresh solver gives.
+
+use crate::gen::{self, Case, Class};
+use crate::oracle::{close, lp_emd};
+use morphmatch_core::{EmdSolver, Ground, JointKind};
+use proptest::prelude::*;
+use std::cell::RefCell;
+
+/// Capacity of the solvers under test: above the largest generated set (40).
+pub const CAP: usize = 64;
+
+thread_local! {
+    static SOLVER: RefCell<Box<EmdSolver<CAP>>> = RefCell::new(Box::new(EmdSolver::new()));
+}
+
+fn check(c: &Case) -> Result<(), TestCaseError> {
+    let want = lp_emd(&c.a, &c.b, c.g.lambda, c.g.kind).cost;
+    let shared = SOLVER.with(|s| s.borrow_mut().emd(&c.a, &c.b, &c.g));
+    match shared {
+        Ok(got) if close(got, want) => Ok(()),
+        _ => {
+            let fresh = EmdSolver::<CAP>::new().emd(&c.a, &c.b, &c.g);
+            Err(TestCaseError::fail(format!(
+                "{:?} n={} m={} {:?}: emd {:?} (fresh solver {:?}), LP optimum {want}",
+                c.class,
+                c.a.len(),
+                c.b.len(),
+                c.g,
+                shared,
+                fresh
+            )))
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(gen::config(1000, 0xe3d_0001))]
+
+    /// 1,000 problems of every class (general, identical, one against many, assignment,
+    /// duplicates), sizes 1..=40, both kinds, lambda 1 and 128.
+    #[test]
+    fn emd_equals_lp_optimum(c in gen::case()) {
+        check(&c)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(gen::config(60, 0xe3d_0002))]
+
+    /// Large assignment problems (uniform masses, n = m in 30..=40), both kinds: the most
+    /// degenerate bases a transportation simplex meets.
+    #[test]
+    fn emd_equals_lp_on_large_assignments(
+        c in (30usize..=40, gen::ground()).prop_flat_map(|(n, g)| {
+            (gen::set_with(n, g.kind, gen::Coords::Grid, gen::Masses::Uniform),
+             gen::set_with(n, g.kind, gen::Coords::Spread, gen::Masses::Uniform),
+             Just(g))
+        }).prop_map(|(a, b, g)| Case { class: Class::Assignment, g, a, b })
+    ) {
+        check(&c)?;
+    }
+
+    /// Angle problems whose points straddle +-180: the wrapped ground distance decides.
+    #[test]
+    fn emd_equals_lp_straddling_180(
+        c in (gen::size(), gen::size(), gen::lambda()).prop_flat_map(|(n, m, lambda)| {
+            let g = Ground { lambda, kind: JointKind::Angle };
+            (gen::set_with(n, g.kind, gen::Coords::Straddle, gen::Masses::Random),
+             gen::set_with(m, g.kind, gen::Coords::Straddle, gen::Masses::Segments),
+             Just(g))
+        }).prop_map(|(a, b, g)| Case { class: Class::General, g, a, b })
+    ) {
+        check(&c)?;
+    }
+}
+
+/// The EMD of `a` and `b` with this thread's shared solver, or a test failure naming the error.
+pub fn emd(
+    a: &[morphmatch_core::Feature],
+    b: &[morphmatch_core::Feature],
+    g: &Ground,
+) -> Result<f32, TestCaseError> {
+    SOLVER.with(|s| s.borrow_mut().emd(a, b, g)).map_err(|e| {
+        TestCaseError::fail(format!(
+            "emd failed: {e:?} (n={}, m={}, {g:?})",
+            a.len(),
+            b.len()
+        ))
+    })
+}

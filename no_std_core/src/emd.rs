@@ -1,31 +1,941 @@
-//! placeholder, replaced below
-use crate::error::EmdError;
+//! The Earth Mover's Distance between two feature sets: the paper's ground distance (eq. 3) and
+//! the exact optimum of the transportation problem (eq. 2).
+//!
+//! # The problem
+//!
+//! Supplies are the masses of set `a`, demands the masses of set `b`, and the cost of moving mass
+//! from `a_i` to `b_j` is the ground distance `d = sqrt(dx² + dy² + dz² + (lambda·dt)²)`
+//! ([`ground_distance`]). With [`JointKind::Angle`] each of dx, dy, dz is taken modulo 360 into
+//! [-180, 180), so a 360-degree offset costs nothing; this stays a metric (the L2 combination of
+//! circle metrics and a line metric). Both sets' masses are normalised to total 1 (their totals
+//! must agree within 1e-3 relative), so the EMD is the minimum total cost and a metric.
+//!
+//! # The algorithm
+//!
+//! A transportation simplex (the network simplex on the complete bipartite graph), chosen over
+//! successive shortest paths because its pivots are O(n m) scans that vectorise, and over a general
+//! network simplex because the dense tableau needs no arc lists:
+//!
+//! - the starting basis is the row-minimum rule (each row in turn ships to its cheapest open
+//!   column), O((n + m) m);
+//! - pricing is Dantzig's rule over the whole n × m tableau of reduced costs `c_ij - u_i - v_j`;
+//! - the basis is a spanning tree stored as parent pointers; each pivot walks the cycle of the
+//!   entering cell, re-hangs the cut subtree, and recomputes the potentials from the tree
+//!   (O(n + m)), so rounding does not accumulate across pivots;
+//! - **no cycling**: supplies are perturbed as in Orden's method (`a_i + ε`, last demand
+//!   `b_m + n ε`), carried exactly as an integer count of ε beside each flow; every basic flow of
+//!   the perturbed problem is positive, so every pivot strictly decreases the perturbed cost and
+//!   no basis repeats. Degenerate problems (equal masses, duplicated points, zero distances)
+//!   therefore need no special case. A pivot cap, far above what is ever needed, turns a numerical
+//!   failure into [`EmdError::IterationLimit`] instead of a loop.
+//!
+//! One point against many is solved in closed form.
+//!
+//! # Memory, cost, panics
+//!
+//! [`EmdSolver<N>`] holds an N × N cost matrix and O(N) tree arrays: `4 N² + 64 N` bytes or so
+//! (16 KiB at N = 64, 64 KiB at N = 128); no allocation. Each pivot costs O(n m); the number of
+//! pivots is measured by `morphmatch bench emd`. Nothing panics: every input is validated.
+
+use crate::error::{Capacity, EmdError};
 use crate::motion::{Feature, JointKind};
 
-/// Ground distance parameters.
+/// The paper's time scale: it counted t in frames of a 128-frame clip (DESIGN.md).
+pub const DEFAULT_LAMBDA: f32 = 128.0;
+
+/// Ground distance parameters of one joint: the time scale and how channels are compared.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ground {
-    /// Time scale lambda.
+    /// Time scale lambda: the weight of normalised time against the channels' units (eq. 3).
     pub lambda: f32,
-    /// How channels are compared.
+    /// Angles (differences modulo 360) or linear channels (plain differences).
     pub kind: JointKind,
 }
 
-/// Solver.
-pub struct EmdSolver<const N: usize> {}
-
-impl<const N: usize> EmdSolver<N> {
-    /// New.
-    pub const fn new() -> Self {
-        EmdSolver {}
-    }
-    /// EMD.
-    pub fn emd(&mut self, _a: &[Feature], _b: &[Feature], _g: &Ground) -> Result<f32, EmdError> {
-        Err(EmdError::Empty)
+impl Default for Ground {
+    fn default() -> Self {
+        Ground {
+            lambda: DEFAULT_LAMBDA,
+            kind: JointKind::Angle,
+        }
     }
 }
 
-/// Ground distance, paper eq. 3.
-pub fn ground_distance(_a: &Feature, _b: &Feature, _g: &Ground) -> f32 {
-    0.0
+/// The ground distance between two features, paper eq. 3:
+/// `sqrt(dx² + dy² + dz² + (lambda·dt)²)`, channel differences modulo 360 for angles.
+#[inline]
+pub fn ground_distance(a: &Feature, b: &Feature, g: &Ground) -> f32 {
+    let dx = g.kind.diff(a.p[0], b.p[0]);
+    let dy = g.kind.diff(a.p[1], b.p[1]);
+    let dz = g.kind.diff(a.p[2], b.p[2]);
+    let dt = g.lambda * (a.t - b.t);
+    libm::sqrtf(dx * dx + dy * dy + dz * dz + dt * dt)
+}
+
+/// 1.5 · 2^23: adding and subtracting it rounds an `f32` of magnitude below 2^22 to an integer.
+const ROUND_MAGIC: f32 = 12_582_912.0;
+
+/// `d` reduced modulo 360 to [-180, 180] without branches, so the cost loop vectorises; agrees
+/// with [`wrap180`] in magnitude (the only thing a distance sees) for |d| < 1.5e9.
+#[inline(always)]
+fn wrap_abs_fast(d: f32) -> f32 {
+    let turns = (d * (1.0 / 360.0) + ROUND_MAGIC) - ROUND_MAGIC;
+    d - 360.0 * turns
+}
+
+/// A flow or remaining quantity of the perturbed problem: `value + count·ε` for an infinitesimal ε.
+#[derive(Debug, Clone, Copy, Default)]
+struct Q {
+    v: f32,
+    k: i32,
+}
+
+/// Flows closer than this (masses are normalised to 1) are equal and their ε counts decide.
+const FLOW_TOL: f32 = 1e-7;
+
+impl Q {
+    const ZERO: Q = Q { v: 0.0, k: 0 };
+
+    #[inline]
+    fn lt(self, o: Q) -> bool {
+        if (self.v - o.v).abs() <= FLOW_TOL {
+            self.k < o.k
+        } else {
+            self.v < o.v
+        }
+    }
+    #[inline]
+    fn is_pos(self) -> bool {
+        Q::ZERO.lt(self)
+    }
+    #[inline]
+    fn add(self, o: Q) -> Q {
+        Q {
+            v: self.v + o.v,
+            k: self.k.wrapping_add(o.k),
+        }
+    }
+    #[inline]
+    fn sub(self, o: Q) -> Q {
+        Q {
+            v: self.v - o.v,
+            k: self.k.wrapping_sub(o.k),
+        }
+    }
+}
+
+const NONE: u16 = u16::MAX;
+
+/// Per-node arrays of the basis tree over n row nodes and m column nodes. Node ids: row `i` is
+/// `i`, column `j` is `N + j`.
+#[derive(Debug, Clone, Copy)]
+struct Nodes<T: Copy, const N: usize>([[T; N]; 2]);
+
+impl<T: Copy, const N: usize> Nodes<T, N> {
+    const fn new(fill: T) -> Self {
+        Nodes([[fill; N]; 2])
+    }
+    #[inline(always)]
+    fn get(&self, id: usize) -> T {
+        if id < N {
+            self.0[0][id]
+        } else {
+            self.0[1][id - N]
+        }
+    }
+    #[inline(always)]
+    fn set(&mut self, id: usize, v: T) {
+        if id < N {
+            self.0[0][id] = v
+        } else {
+            self.0[1][id - N] = v
+        }
+    }
+}
+
+/// Statistics of the last solve, for benchmarks and tests.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SolveStats {
+    /// Simplex pivots after the starting basis.
+    pub pivots: u32,
+}
+
+/// An exact EMD solver for feature sets of up to `N` points each, with all its storage inside
+/// (`4 N² + O(N)` bytes; see the [module docs](self)). Reuse one solver for many problems.
+///
+/// `N` must be between 1 and 16,384 (checked at compile time).
+///
+/// ```
+/// use morphmatch_core::{EmdSolver, Feature, Ground, JointKind};
+/// let a = [Feature::new([0.0; 3], 0.0, 0.5), Feature::new([0.0; 3], 1.0, 0.5)];
+/// let b = [Feature::new([3.0, 4.0, 0.0], 0.0, 0.5), Feature::new([0.0; 3], 1.0, 0.5)];
+/// let mut solver = EmdSolver::<8>::new();
+/// let g = Ground { lambda: 128.0, kind: JointKind::Linear };
+/// // Half the mass moves 5 units, the other half stays: 2.5.
+/// assert!((solver.emd(&a, &b, &g).unwrap() - 2.5).abs() < 1e-5);
+/// ```
+#[derive(Debug, Clone)]
+pub struct EmdSolver<const N: usize> {
+    cost: [[f32; N]; N],
+    /// Column coordinates in structure-of-arrays form, so the cost loop vectorises.
+    bx: [[f32; N]; 4],
+    supply: [f32; N],
+    demand: [f32; N],
+    u: [f32; N],
+    v: [f32; N],
+    parent: Nodes<u16, N>,
+    flow: Nodes<Q, N>,
+    depth: Nodes<u16, N>,
+    /// Child lists of the tree: first child and doubly linked siblings.
+    first_child: Nodes<u16, N>,
+    next_sib: Nodes<u16, N>,
+    prev_sib: Nodes<u16, N>,
+    /// The BFS queue that hangs the starting basis.
+    queue: Nodes<u16, N>,
+    /// The starting basis as a list of cells, and its adjacency lists.
+    cell_row: Nodes<u16, N>,
+    cell_col: Nodes<u16, N>,
+    cell_flow: Nodes<Q, N>,
+    adj: [Nodes<u16, N>; 2],
+    col_open: [bool; N],
+    stats: SolveStats,
+}
+
+impl<const N: usize> Default for EmdSolver<N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const N: usize> EmdSolver<N> {
+    const VALID: () = assert!(
+        N >= 1 && N <= 16_384,
+        "EmdSolver capacity must be in 1..=16384"
+    );
+
+    /// A solver with room for `N` points per side.
+    pub const fn new() -> Self {
+        #[allow(clippy::let_unit_value)]
+        let () = Self::VALID;
+        EmdSolver {
+            cost: [[0.0; N]; N],
+            bx: [[0.0; N]; 4],
+            supply: [0.0; N],
+            demand: [0.0; N],
+            u: [0.0; N],
+            v: [0.0; N],
+            parent: Nodes::new(NONE),
+            flow: Nodes::new(Q::ZERO),
+            depth: Nodes::new(0),
+            first_child: Nodes::new(NONE),
+            next_sib: Nodes::new(NONE),
+            prev_sib: Nodes::new(NONE),
+            queue: Nodes::new(0),
+            cell_row: Nodes::new(0),
+            cell_col: Nodes::new(0),
+            cell_flow: Nodes::new(Q::ZERO),
+            adj: [Nodes::new(0); 2],
+            col_open: [false; N],
+            stats: SolveStats { pivots: 0 },
+        }
+    }
+
+    /// The capacity: points per side.
+    pub const fn capacity(&self) -> usize {
+        N
+    }
+
+    /// Statistics of the last successful solve.
+    pub fn stats(&self) -> SolveStats {
+        self.stats
+    }
+
+    /// The EMD between `a` and `b` under the ground distance `g`: the minimum over flows of
+    /// `sum f_ij d_ij`, with both sets' masses normalised to total 1.
+    ///
+    /// # Errors
+    /// [`EmdError::Empty`], [`EmdError::NonFinite`] (any NaN or infinity, or a ground distance
+    /// that overflows), [`EmdError::BadMass`], [`EmdError::MassMismatch`],
+    /// [`EmdError::BadLambda`], [`EmdError::CapacityExceeded`] (more than `N` points in a set),
+    /// [`EmdError::IterationLimit`].
+    pub fn emd(&mut self, a: &[Feature], b: &[Feature], g: &Ground) -> Result<f32, EmdError> {
+        let (n, m) = (a.len(), b.len());
+        if n == 0 || m == 0 {
+            return Err(EmdError::Empty);
+        }
+        if n > N || m > N {
+            return Err(EmdError::CapacityExceeded {
+                what: Capacity::EmdPoints,
+                capacity: N,
+            });
+        }
+        if !(g.lambda.is_finite() && g.lambda >= 0.0) {
+            return Err(EmdError::BadLambda);
+        }
+        let sa = total_mass(a)?;
+        let sb = total_mass(b)?;
+        if (sa - sb).abs() > 1e-3 * sa.max(sb) {
+            return Err(EmdError::MassMismatch);
+        }
+        self.stats = SolveStats::default();
+        if n == 1 || m == 1 {
+            return one_to_many(a, b, sa, sb, g);
+        }
+        for (i, f) in a.iter().enumerate() {
+            self.supply[i] = f.m / sa;
+        }
+        for (j, f) in b.iter().enumerate() {
+            self.demand[j] = f.m / sb;
+            self.bx[0][j] = f.p[0];
+            self.bx[1][j] = f.p[1];
+            self.bx[2][j] = f.p[2];
+            self.bx[3][j] = f.t * g.lambda;
+        }
+        let width = m.next_multiple_of(8).min(N);
+        self.v[m..width].iter_mut().for_each(|v| *v = 0.0);
+        let max_cost = self.fill_costs(a, m, width, g);
+        if !max_cost.is_finite() {
+            return Err(EmdError::NonFinite);
+        }
+        self.initial_basis(n, m);
+        self.index_tree(n, m);
+        // Reduced costs above this are rounding noise of the potentials (sums of up to n + m
+        // costs in f32).
+        let tol = max_cost * 1e-5;
+        let cap = 64 * (n + m) + 256;
+        loop {
+            let Some((i, j)) = self.price(n, width, tol) else {
+                break;
+            };
+            if self.stats.pivots as usize >= cap {
+                return Err(EmdError::IterationLimit { pivots: cap });
+            }
+            self.pivot(i, j);
+            self.stats.pivots += 1;
+        }
+        Ok(self.objective(n, m))
+    }
+
+    /// Fill the cost matrix; returns its largest entry (infinite or NaN if one overflowed).
+    fn fill_costs(&mut self, a: &[Feature], m: usize, width: usize, g: &Ground) -> f32 {
+        let mut max = 0.0f32;
+        let angle = g.kind == JointKind::Angle;
+        let [bx, by, bz, bt] = &self.bx;
+        for (row, f) in self.cost.iter_mut().zip(a) {
+            let (ax, ay, az, at) = (f.p[0], f.p[1], f.p[2], f.t * g.lambda);
+            let row = &mut row[..m];
+            if angle {
+                for j in 0..m {
+                    let dx = wrap_abs_fast(ax - bx[j]);
+                    let dy = wrap_abs_fast(ay - by[j]);
+                    let dz = wrap_abs_fast(az - bz[j]);
+                    let dt = at - bt[j];
+                    row[j] = libm::sqrtf(dx * dx + dy * dy + dz * dz + dt * dt);
+                }
+            } else {
+                for j in 0..m {
+                    let dx = ax - bx[j];
+                    let dy = ay - by[j];
+                    let dz = az - bz[j];
+                    let dt = at - bt[j];
+                    row[j] = libm::sqrtf(dx * dx + dy * dy + dz * dz + dt * dt);
+                }
+            }
+            for &c in row.iter() {
+                // NaN compares false: caught by the finiteness of the result below.
+                max = if c > max || c.is_nan() { c } else { max };
+            }
+        }
+        for row in self.cost[..a.len()].iter_mut() {
+            row[m..width].iter_mut().for_each(|c| *c = f32::INFINITY);
+        }
+        max
+    }
+
+    /// The row-minimum starting basis on the perturbed problem, as a tree rooted at row 0.
+    fn initial_basis(&mut self, n: usize, m: usize) {
+        let mut rem_d_v = [0.0f32; N];
+        let mut rem_d_k = [0i32; N];
+        rem_d_v[..m].copy_from_slice(&self.demand[..m]);
+        rem_d_k[m - 1] = n as i32;
+        self.col_open[..m].iter_mut().for_each(|o| *o = true);
+        // Each allocation exhausts a row or a column (never both before the last, thanks to the
+        // perturbation), so the n + m - 1 cells form a spanning tree.
+        let mut cells = 0usize;
+        for i in 0..n {
+            let mut rem = Q {
+                v: self.supply[i],
+                k: 1,
+            };
+            while rem.is_pos() {
+                let row = &self.cost[i];
+                let mut best = NONE as usize;
+                let mut best_c = f32::INFINITY;
+                for j in 0..m {
+                    if self.col_open[j] && (best == NONE as usize || row[j] < best_c) {
+                        best = j;
+                        best_c = row[j];
+                    }
+                }
+                if best == NONE as usize {
+                    // Only rounding can leave supply with every column closed: give the
+                    // remainder to the last column touched (a zero-cost correction in flow).
+                    break;
+                }
+                let j = best;
+                let d = Q {
+                    v: rem_d_v[j],
+                    k: rem_d_k[j],
+                };
+                let x = if rem.lt(d) || i == n - 1 && !d.lt(rem) {
+                    rem
+                } else {
+                    d
+                };
+                self.cell_row.set(cells, i as u16);
+                self.cell_col.set(cells, j as u16);
+                self.cell_flow.set(cells, x);
+                cells += 1;
+                rem = rem.sub(x);
+                let nd = d.sub(x);
+                rem_d_v[j] = nd.v;
+                rem_d_k[j] = nd.k;
+                if !nd.is_pos() {
+                    self.col_open[j] = false;
+                }
+                if cells >= n + m - 1 {
+                    break;
+                }
+            }
+        }
+        self.hang_tree(n, m, cells);
+    }
+
+    /// Turn the `cells` basic cells in (`cell_row`, `cell_col`, `cell_flow`) into a spanning tree
+    /// rooted at row 0: parent pointers and per-node flows. A node no cell reaches (possible only
+    /// through rounding) is connected by a zero-flow cell, so the basis is always a spanning tree.
+    fn hang_tree(&mut self, n: usize, m: usize, cells: usize) {
+        // Adjacency lists by counting sort over both endpoints of every cell.
+        let mut deg = Nodes::<u16, N>::new(0);
+        for e in 0..cells {
+            let (r, c) = (
+                self.cell_row.get(e) as usize,
+                N + self.cell_col.get(e) as usize,
+            );
+            deg.set(r, deg.get(r) + 1);
+            deg.set(c, deg.get(c) + 1);
+        }
+        let mut start = Nodes::<u16, N>::new(0);
+        let mut acc = 0u16;
+        for id in (0..n).chain(N..N + m) {
+            start.set(id, acc);
+            acc += deg.get(id);
+        }
+        // 2 (n + m - 1) entries: two arrays of 2N.
+        let mut fill = start;
+        for e in 0..cells {
+            for id in [
+                self.cell_row.get(e) as usize,
+                N + self.cell_col.get(e) as usize,
+            ] {
+                let k = fill.get(id) as usize;
+                self.adj[k / (2 * N)].set(k % (2 * N), e as u16);
+                fill.set(id, k as u16 + 1);
+            }
+        }
+        let mut seen = Nodes::<bool, N>::new(false);
+        seen.set(0, true);
+        self.parent.set(0, NONE);
+        self.flow.set(0, Q::ZERO);
+        self.queue.set(0, 0);
+        let (mut head, mut tail) = (0usize, 1usize);
+        let mut unseen = (0..n).chain(N..N + m);
+        while head < n + m {
+            if head == tail {
+                // A disconnected remainder: hang its first node from the root's side.
+                let id = unseen.by_ref().find(|&id| !seen.get(id)).unwrap_or(0);
+                seen.set(id, true);
+                self.parent.set(id, if id < N { N as u16 } else { 0 });
+                self.flow.set(id, Q::ZERO);
+                self.queue.set(tail, id as u16);
+                tail += 1;
+                continue;
+            }
+            let x = self.queue.get(head) as usize;
+            head += 1;
+            let lo = start.get(x) as usize;
+            for k in lo..lo + deg.get(x) as usize {
+                let e = self.adj[k / (2 * N)].get(k % (2 * N)) as usize;
+                let (r, c) = (
+                    self.cell_row.get(e) as usize,
+                    N + self.cell_col.get(e) as usize,
+                );
+                let y = if x == r { c } else { r };
+                if !seen.get(y) {
+                    seen.set(y, true);
+                    self.parent.set(y, x as u16);
+                    self.flow.set(y, self.cell_flow.get(e));
+                    self.queue.set(tail, y as u16);
+                    tail += 1;
+                }
+            }
+        }
+    }
+
+    /// Child lists from the parent pointers, then potentials and depths of the whole tree.
+    fn index_tree(&mut self, n: usize, m: usize) {
+        for id in (0..n).chain(N..N + m) {
+            self.first_child.set(id, NONE);
+        }
+        for id in (1..n).chain(N..N + m) {
+            let p = self.parent.get(id) as usize;
+            self.link(id, p);
+        }
+        self.u[0] = 0.0;
+        self.depth.set(0, 0);
+        self.refresh_subtree(0);
+    }
+
+    /// Make `c` the first child of `p`.
+    #[inline]
+    fn link(&mut self, c: usize, p: usize) {
+        let head = self.first_child.get(p);
+        self.next_sib.set(c, head);
+        self.prev_sib.set(c, NONE);
+        if head != NONE {
+            self.prev_sib.set(head as usize, c as u16);
+        }
+        self.first_child.set(p, c as u16);
+    }
+
+    /// Take `c` out of its parent's child list.
+    #[inline]
+    fn unlink(&mut self, c: usize, p: usize) {
+        let (prev, next) = (self.prev_sib.get(c), self.next_sib.get(c));
+        if prev == NONE {
+            self.first_child.set(p, next);
+        } else {
+            self.next_sib.set(prev as usize, next);
+        }
+        if next != NONE {
+            self.prev_sib.set(next as usize, prev);
+        }
+    }
+
+    /// Recompute depth and potential of every node below `root` from its parent's, so that
+    /// `u_i + v_j = c_ij` on every tree arc (`root`'s own values must be right). A stackless
+    /// preorder walk over the child lists; fresh from the costs, so rounding never accumulates
+    /// across pivots.
+    fn refresh_subtree(&mut self, root: usize) {
+        let mut x = root;
+        loop {
+            let c = self.first_child.get(x);
+            if c != NONE {
+                let y = c as usize;
+                self.set_from_parent(y, x);
+                x = y;
+                continue;
+            }
+            // Climb until a node with a next sibling, or back at the root.
+            loop {
+                if x == root {
+                    return;
+                }
+                let s = self.next_sib.get(x);
+                let p = self.parent.get(x) as usize;
+                if s != NONE {
+                    let y = s as usize;
+                    self.set_from_parent(y, p);
+                    x = y;
+                    break;
+                }
+                x = p;
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn set_from_parent(&mut self, y: usize, x: usize) {
+        if x < N {
+            // x is row i, y is column j: v_j = c_ij - u_i.
+            let j = y - N;
+            self.v[j] = self.cost[x][j] - self.u[x];
+        } else {
+            let j = x - N;
+            self.u[y] = self.cost[y][j] - self.v[j];
+        }
+        self.depth.set(y, self.depth.get(x) + 1);
+    }
+
+    /// Dantzig pricing: the cell of most negative reduced cost below `-tol`, if any. Rows are
+    /// scanned over `width` columns (m rounded up to a multiple of 8 where the capacity allows;
+    /// padding columns cost +inf).
+    fn price(&self, n: usize, width: usize, tol: f32) -> Option<(usize, usize)> {
+        let mut best = -tol;
+        let mut at = None;
+        let v = &self.v[..width];
+        for i in 0..n {
+            let row = &self.cost[i][..width];
+            let ui = self.u[i];
+            if row_min_reduced(row, v) - ui < best {
+                // Find the column: the first one attaining the row's minimum.
+                let mut bj = 0;
+                let mut bv = f32::INFINITY;
+                for (j, (&c, &vj)) in row.iter().zip(v).enumerate() {
+                    let r = c - vj;
+                    if r < bv {
+                        bv = r;
+                        bj = j;
+                    }
+                }
+                best = bv - ui;
+                at = Some((i, bj));
+            }
+        }
+        at
+    }
+
+    /// Pivot the cell (i, j) with reduced cost `rc` into the basis.
+    fn pivot(&mut self, i: usize, j: usize) {
+        let ri = i;
+        let cj = N + j;
+        // Walk the cycle: find the leaving arc (minimum flow among decreasing arcs). An arc is
+        // stored at its child node. On the column side (climbing from cj), an arc decreases when
+        // its child is a column; on the row side (climbing from ri), when its child is a row.
+        let mut x = ri;
+        let mut y = cj;
+        let mut leave = NONE as usize;
+        let mut leave_side_row = false;
+        let mut theta = Q {
+            v: f32::INFINITY,
+            k: i32::MAX,
+        };
+        // Ties keep the first candidate found; the perturbation makes true ties impossible.
+        let consider =
+            |node: usize, row_side: bool, leave: &mut usize, lsr: &mut bool, th: &mut Q| {
+                let f = self.flow.get(node);
+                if f.lt(*th) {
+                    *th = f;
+                    *leave = node;
+                    *lsr = row_side;
+                }
+            };
+        while x != y {
+            let dx = self.depth.get(x);
+            let dy = self.depth.get(y);
+            if dx >= dy {
+                if x < N {
+                    consider(x, true, &mut leave, &mut leave_side_row, &mut theta);
+                }
+                x = self.parent.get(x) as usize;
+            }
+            if dy >= dx && x != y {
+                if y >= N {
+                    consider(y, false, &mut leave, &mut leave_side_row, &mut theta);
+                }
+                y = self.parent.get(y) as usize;
+            }
+        }
+        let apex = x;
+        // Apply θ around the cycle.
+        let mut x = ri;
+        while x != apex {
+            let f = self.flow.get(x);
+            self.flow
+                .set(x, if x < N { f.sub(theta) } else { f.add(theta) });
+            x = self.parent.get(x) as usize;
+        }
+        let mut y = cj;
+        while y != apex {
+            let f = self.flow.get(y);
+            self.flow
+                .set(y, if y >= N { f.sub(theta) } else { f.add(theta) });
+            y = self.parent.get(y) as usize;
+        }
+        // Re-hang: the subtree below the leaving arc holds `start`; reverse the parent pointers
+        // from `start` up to the leaving node, and hang `start` from the entering arc's other end.
+        let (start, other) = if leave_side_row { (ri, cj) } else { (cj, ri) };
+        let mut prev = other;
+        let mut cur = start;
+        let mut carried = theta;
+        loop {
+            let next = self.parent.get(cur) as usize;
+            let next_flow = self.flow.get(cur);
+            self.unlink(cur, next);
+            self.parent.set(cur, prev as u16);
+            self.link(cur, prev);
+            self.flow.set(cur, carried);
+            if cur == leave {
+                break;
+            }
+            prev = cur;
+            cur = next;
+            carried = next_flow;
+        }
+        self.set_from_parent(start, other);
+        self.refresh_subtree(start);
+    }
+
+    /// The cost of the current flow.
+    fn objective(&self, n: usize, m: usize) -> f32 {
+        let mut total = 0.0f32;
+        for id in (1..n).chain(N..N + m) {
+            let p = self.parent.get(id) as usize;
+            let (i, j) = if id < N { (id, p - N) } else { (p, id - N) };
+            total += self.flow.get(id).v * self.cost[i][j];
+        }
+        total.max(0.0)
+    }
+}
+
+/// `min_j (row_j - v_j)`, in eight independent lanes so it compiles to vector minimums.
+#[inline]
+fn row_min_reduced(row: &[f32], v: &[f32]) -> f32 {
+    let mut acc = [f32::INFINITY; 8];
+    let mut rc = row.chunks_exact(8);
+    let mut vc = v.chunks_exact(8);
+    for (r, vv) in (&mut rc).zip(&mut vc) {
+        for k in 0..8 {
+            let x = r[k] - vv[k];
+            acc[k] = if x < acc[k] { x } else { acc[k] };
+        }
+    }
+    let mut best = f32::INFINITY;
+    for (r, vv) in rc.remainder().iter().zip(vc.remainder()) {
+        let x = r - vv;
+        best = if x < best { x } else { best };
+    }
+    for a in acc {
+        best = if a < best { a } else { best };
+    }
+    best
+}
+
+/// Validate a set's masses and coordinates; its total mass.
+fn total_mass(s: &[Feature]) -> Result<f32, EmdError> {
+    let mut total = 0.0f32;
+    for f in s {
+        if !f.is_finite() {
+            return Err(EmdError::NonFinite);
+        }
+        if f.m < 0.0 {
+            return Err(EmdError::BadMass);
+        }
+        total += f.m;
+    }
+    if !(total > 0.0) || !total.is_finite() {
+        return Err(EmdError::BadMass);
+    }
+    Ok(total)
+}
+
+/// One point against many: all mass moves between the single point and each of the others.
+fn one_to_many(
+    a: &[Feature],
+    b: &[Feature],
+    sa: f32,
+    sb: f32,
+    g: &Ground,
+) -> Result<f32, EmdError> {
+    let (one, many, s) = if a.len() == 1 {
+        (&a[0], b, sb)
+    } else {
+        (&b[0], a, sa)
+    };
+    let mut total = 0.0f32;
+    for f in many {
+        total += f.m / s * ground_distance(one, f, g);
+    }
+    if total.is_finite() {
+        Ok(total)
+    } else {
+        Err(EmdError::NonFinite)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motion::wrap180;
+
+    /// xorshift64*: a tiny deterministic generator for the tests of this module.
+    struct Rng(u64);
+    impl Rng {
+        fn f32(&mut self) -> f32 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            ((self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 40) as f32) / (1u64 << 24) as f32
+        }
+        fn set(&mut self, n: usize) -> [Feature; 64] {
+            let mut v = [Feature::default(); 64];
+            let mut total = 0.0;
+            for f in v.iter_mut().take(n) {
+                *f = Feature::new(
+                    [self.f32() * 100.0, self.f32() * 100.0, self.f32() * 100.0],
+                    self.f32() * 100.0,
+                    1.0 - self.f32(),
+                );
+                total += f.m;
+            }
+            v.iter_mut().take(n).for_each(|f| f.m /= total);
+            v
+        }
+    }
+
+    #[test]
+    #[ignore = "timing probe: cargo test --release -p morphmatch-core -- --ignored --nocapture"]
+    fn timing_probe() {
+        let mut rng = Rng(7);
+        let g = Ground {
+            lambda: 1.0,
+            kind: JointKind::Linear,
+        };
+        let mut s = EmdSolver::<64>::new();
+        for n in [2usize, 4, 8, 16, 32, 64] {
+            let mut times = std::vec::Vec::new();
+            for _ in 0..200 {
+                let a = rng.set(n);
+                let b = rng.set(n);
+                let reps = (2000 / (n * n)).clamp(1, 200);
+                let t0 = std::time::Instant::now();
+                for _ in 0..reps {
+                    core::hint::black_box(
+                        s.emd(core::hint::black_box(&a[..n]), &b[..n], &g).unwrap(),
+                    );
+                }
+                times.push(t0.elapsed().as_secs_f64() * 1e6 / reps as f64);
+            }
+            times.sort_by(f64::total_cmp);
+            std::println!("n={n} median {:.3} us", times[100]);
+        }
+    }
+
+    #[test]
+    fn random_problems_converge_and_are_symmetric() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let g = Ground {
+            lambda: 1.0,
+            kind: JointKind::Linear,
+        };
+        let mut s = EmdSolver::<64>::new();
+        for n in [2usize, 3, 4, 8, 16, 32, 64] {
+            let mut pivots = 0;
+            for _ in 0..50 {
+                let a = rng.set(n);
+                let b = rng.set(n);
+                let ab = s.emd(&a[..n], &b[..n], &g).unwrap();
+                pivots += s.stats().pivots;
+                let ba = s.emd(&b[..n], &a[..n], &g).unwrap();
+                if n == 2 {
+                    let c = |i: usize, j: usize| ground_distance(&a[i], &b[j], &g);
+                    let lo = (b[0].m - a[1].m).max(0.0);
+                    let hi = a[0].m.min(b[0].m);
+                    let cost = |x: f32| {
+                        x * c(0, 0)
+                            + (a[0].m - x) * c(0, 1)
+                            + (b[0].m - x) * c(1, 0)
+                            + (a[1].m - b[0].m + x) * c(1, 1)
+                    };
+                    let best = cost(lo).min(cost(hi));
+                    assert!(
+                        (best - ab).abs() < 1e-3,
+                        "brute {best} ab {ab} ba {ba} a={:?} b={:?}",
+                        &a[..2],
+                        &b[..2]
+                    );
+                }
+                assert!(
+                    (ab - ba).abs() <= 1e-4 * ab.max(1.0),
+                    "n={n} {ab} {ba} a={:?} b={:?}",
+                    &a[..n],
+                    &b[..n]
+                );
+            }
+            std::println!("n={n} mean pivots {}", pivots as f32 / 50.0);
+        }
+    }
+
+    fn f(x: f32, t: f32, m: f32) -> Feature {
+        Feature::new([x, 0.0, 0.0], t, m)
+    }
+
+    #[test]
+    fn wrap_fast_matches() {
+        for i in -20_000..20_000 {
+            let d = i as f32 * 0.377;
+            assert!(
+                (wrap_abs_fast(d).abs() - wrap180(d).abs()).abs() < 1e-3,
+                "{d}"
+            );
+        }
+    }
+
+    #[test]
+    fn two_by_two() {
+        let g = Ground {
+            lambda: 0.0,
+            kind: JointKind::Linear,
+        };
+        let a = [f(0.0, 0.0, 0.5), f(10.0, 0.0, 0.5)];
+        let b = [f(10.0, 0.0, 0.5), f(0.0, 0.0, 0.5)];
+        let mut s = EmdSolver::<4>::new();
+        assert!(s.emd(&a, &b, &g).unwrap().abs() < 1e-6);
+        let b = [f(1.0, 0.0, 0.25), f(11.0, 0.0, 0.75)];
+        // 0.25 moves 1, 0.25 moves 11 - 0 ... optimum: a0 -> b0 (0.25, cost 1), a0 -> b1
+        // (0.25, cost 11), a1 -> b1 (0.5, cost 1): 0.25 + 2.75 + 0.5 = 3.5.
+        assert!((s.emd(&a, &b, &g).unwrap() - 3.5).abs() < 1e-5);
+    }
+
+    #[test]
+    fn identical_uniform_is_zero() {
+        let g = Ground {
+            lambda: 128.0,
+            kind: JointKind::Angle,
+        };
+        let a: [Feature; 32] = core::array::from_fn(|i| {
+            Feature::new([i as f32 * 37.0, 5.0, -3.0], i as f32 / 31.0, 1.0 / 32.0)
+        });
+        let mut s = EmdSolver::<32>::new();
+        assert!(s.emd(&a, &a, &g).unwrap().abs() < 1e-3);
+    }
+
+    #[test]
+    fn errors() {
+        let g = Ground::default();
+        let mut s = EmdSolver::<2>::new();
+        let a = [f(0.0, 0.0, 1.0)];
+        assert_eq!(s.emd(&[], &a, &g), Err(EmdError::Empty));
+        assert_eq!(
+            s.emd(&[f(f32::NAN, 0.0, 1.0)], &a, &g),
+            Err(EmdError::NonFinite)
+        );
+        assert_eq!(s.emd(&[f(0.0, 0.0, -1.0)], &a, &g), Err(EmdError::BadMass));
+        assert_eq!(
+            s.emd(&[f(0.0, 0.0, 2.0)], &a, &g),
+            Err(EmdError::MassMismatch)
+        );
+        let big = [f(0.0, 0.0, 0.3), f(0.0, 0.5, 0.3), f(0.0, 1.0, 0.4)];
+        assert!(matches!(
+            s.emd(&big, &big, &g),
+            Err(EmdError::CapacityExceeded { capacity: 2, .. })
+        ));
+        let bad = Ground {
+            lambda: f32::NAN,
+            kind: JointKind::Angle,
+        };
+        assert_eq!(s.emd(&a, &a, &bad), Err(EmdError::BadLambda));
+        let huge = [f(3e38, 0.0, 0.5), f(-3e38, 1.0, 0.5)];
+        assert_eq!(
+            s.emd(
+                &huge,
+                &[f(0.0, 0.0, 0.5), f(1.0, 1.0, 0.5)],
+                &Ground {
+                    lambda: 1.0,
+                    kind: JointKind::Linear
+                }
+            ),
+            Err(EmdError::NonFinite)
+        );
+    }
 }

@@ -105,6 +105,7 @@ impl Q {
         }
     }
     #[inline]
+    #[cfg(test)]
     fn is_pos(self) -> bool {
         Q::ZERO.lt(self)
     }
@@ -198,6 +199,8 @@ pub struct EmdSolver<const N: usize> {
     cell_flow: Nodes<Q, N>,
     adj: [Nodes<u16, N>; 2],
     col_open: [bool; N],
+    /// Where block pricing resumes.
+    next_row: usize,
     stats: SolveStats,
 }
 
@@ -236,6 +239,7 @@ impl<const N: usize> EmdSolver<N> {
             cell_flow: Nodes::new(Q::ZERO),
             adj: [Nodes::new(0); 2],
             col_open: [false; N],
+            next_row: 0,
             stats: SolveStats { pivots: 0 },
         }
     }
@@ -303,8 +307,10 @@ impl<const N: usize> EmdSolver<N> {
         // costs in f32).
         let tol = max_cost * 1e-5;
         let cap = 64 * (n + m) + 256;
+        let block = block_rows(n, m);
+        self.next_row = 0;
         loop {
-            let Some((i, j)) = self.price(n, width, tol) else {
+            let Some((i, j)) = self.price(n, width, block, tol) else {
                 break;
             };
             if self.stats.pivots as usize >= cap {
@@ -352,63 +358,122 @@ impl<const N: usize> EmdSolver<N> {
         max
     }
 
-    /// The row-minimum starting basis on the perturbed problem, as a tree rooted at row 0.
+    /// Vogel's approximation on the perturbed problem: repeatedly take the open row or column
+    /// whose two cheapest open cells differ most, ship as much as possible through its cheapest
+    /// cell, and close the line that runs out. Each step closes exactly one line (the last closes
+    /// two), so the n + m - 1 cells form a spanning tree. O((n + m)(n + m)) plus the rescans of
+    /// lines whose cheapest cells closed: measured to start far closer to the optimum than the
+    /// row-minimum rule, which more than pays for itself in pivots.
     fn initial_basis(&mut self, n: usize, m: usize) {
-        let mut rem_d_v = [0.0f32; N];
-        let mut rem_d_k = [0i32; N];
-        rem_d_v[..m].copy_from_slice(&self.demand[..m]);
-        rem_d_k[m - 1] = n as i32;
-        self.col_open[..m].iter_mut().for_each(|o| *o = true);
-        // Each allocation exhausts a row or a column (never both before the last, thanks to the
-        // perturbation), so the n + m - 1 cells form a spanning tree.
-        let mut cells = 0usize;
+        let mut rem_s = [Q::ZERO; N];
+        let mut rem_d = [Q::ZERO; N];
         for i in 0..n {
-            let mut rem = Q {
+            rem_s[i] = Q {
                 v: self.supply[i],
                 k: 1,
             };
-            while rem.is_pos() {
-                let row = &self.cost[i];
-                let mut best = NONE as usize;
-                let mut best_c = f32::INFINITY;
-                for j in 0..m {
-                    if self.col_open[j] && (best == NONE as usize || row[j] < best_c) {
-                        best = j;
-                        best_c = row[j];
+        }
+        for j in 0..m {
+            rem_d[j] = Q {
+                v: self.demand[j],
+                k: 0,
+            };
+        }
+        rem_d[m - 1].k = n as i32;
+        let mut row_open = [false; N];
+        row_open[..n].iter_mut().for_each(|o| *o = true);
+        self.col_open[..m].iter_mut().for_each(|o| *o = true);
+        // Per line: penalty (second cheapest - cheapest) and the cheapest and second cells.
+        // Closed lines add +inf to their cells, so scans need no branches on openness.
+        let mut row_mask = [0.0f32; N];
+        let mut col_mask = [0.0f32; N];
+        let mut row_pen = [Pen::EMPTY; N];
+        let mut col_pen = [Pen::EMPTY; N];
+        for i in 0..n {
+            row_pen[i] = self.row_pen(i, m, &col_mask);
+        }
+        for j in 0..m {
+            col_pen[j] = self.col_pen(j, n, &row_mask);
+        }
+        let (mut open_rows, mut open_cols) = (n, m);
+        let mut cells = 0usize;
+        while cells < n + m - 1 {
+            // The line of largest penalty; rows win ties.
+            let mut best = -1.0f32;
+            let mut pick = (true, 0usize);
+            for i in 0..n {
+                if row_open[i] && row_pen[i].penalty > best {
+                    best = row_pen[i].penalty;
+                    pick = (true, i);
+                }
+            }
+            for j in 0..m {
+                if self.col_open[j] && col_pen[j].penalty > best {
+                    best = col_pen[j].penalty;
+                    pick = (false, j);
+                }
+            }
+            let (i, j) = match pick {
+                (true, i) => (i, row_pen[i].first as usize),
+                (false, j) => (col_pen[j].first as usize, j),
+            };
+            // Close the line that runs out; never empty one side while the other has lines.
+            let close_row = if open_cols == 1 {
+                true
+            } else if open_rows == 1 {
+                false
+            } else {
+                !rem_d[j].lt(rem_s[i])
+            };
+            let x = if close_row { rem_s[i] } else { rem_d[j] };
+            self.cell_row.set(cells, i as u16);
+            self.cell_col.set(cells, j as u16);
+            self.cell_flow.set(cells, x);
+            cells += 1;
+            rem_s[i] = rem_s[i].sub(x);
+            rem_d[j] = rem_d[j].sub(x);
+            if close_row {
+                row_open[i] = false;
+                row_mask[i] = f32::INFINITY;
+                open_rows -= 1;
+                for jj in 0..m {
+                    if self.col_open[jj] && col_pen[jj].uses(i) {
+                        col_pen[jj] = self.col_pen(jj, n, &row_mask);
                     }
                 }
-                if best == NONE as usize {
-                    // Only rounding can leave supply with every column closed: give the
-                    // remainder to the last column touched (a zero-cost correction in flow).
-                    break;
+            } else {
+                self.col_open[j] = false;
+                col_mask[j] = f32::INFINITY;
+                open_cols -= 1;
+                for ii in 0..n {
+                    if row_open[ii] && row_pen[ii].uses(j) {
+                        row_pen[ii] = self.row_pen(ii, m, &col_mask);
+                    }
                 }
-                let j = best;
-                let d = Q {
-                    v: rem_d_v[j],
-                    k: rem_d_k[j],
-                };
-                let x = if rem.lt(d) || i == n - 1 && !d.lt(rem) {
-                    rem
-                } else {
-                    d
-                };
-                self.cell_row.set(cells, i as u16);
-                self.cell_col.set(cells, j as u16);
-                self.cell_flow.set(cells, x);
-                cells += 1;
-                rem = rem.sub(x);
-                let nd = d.sub(x);
-                rem_d_v[j] = nd.v;
-                rem_d_k[j] = nd.k;
-                if !nd.is_pos() {
-                    self.col_open[j] = false;
-                }
-                if cells >= n + m - 1 {
-                    break;
-                }
+            }
+            if open_rows == 0 || open_cols == 0 {
+                break;
             }
         }
         self.hang_tree(n, m, cells);
+    }
+
+    /// Vogel's penalty of row `i` over the open columns.
+    fn row_pen(&self, i: usize, m: usize, col_mask: &[f32; N]) -> Pen {
+        let mut p = Pen::start();
+        for (j, (&c, &mask)) in self.cost[i][..m].iter().zip(&col_mask[..m]).enumerate() {
+            p.push(j, c + mask);
+        }
+        p.finish()
+    }
+
+    /// Vogel's penalty of column `j` over the open rows.
+    fn col_pen(&self, j: usize, n: usize, row_mask: &[f32; N]) -> Pen {
+        let mut p = Pen::start();
+        for (i, (row, &mask)) in self.cost[..n].iter().zip(&row_mask[..n]).enumerate() {
+            p.push(i, row[j] + mask);
+        }
+        p.finish()
     }
 
     /// Turn the `cells` basic cells in (`cell_row`, `cell_col`, `cell_flow`) into a spanning tree
@@ -567,32 +632,39 @@ impl<const N: usize> EmdSolver<N> {
         self.depth.set(y, self.depth.get(x) + 1);
     }
 
-    /// Dantzig pricing: the cell of most negative reduced cost below `-tol`, if any. Rows are
-    /// scanned over `width` columns (m rounded up to a multiple of 8 where the capacity allows;
-    /// padding columns cost +inf).
-    fn price(&self, n: usize, width: usize, tol: f32) -> Option<(usize, usize)> {
+    /// Block pricing: scan rows round-robin from where the last scan stopped, over `width`
+    /// columns (m rounded up to a multiple of 8 where the capacity allows; padding costs +inf),
+    /// and return the most negative reduced cost below `-tol` once a block of `block` rows has
+    /// been scanned and one was found. `None` after a full round without one: optimal.
+    fn price(&mut self, n: usize, width: usize, block: usize, tol: f32) -> Option<(usize, usize)> {
         let mut best = -tol;
-        let mut at = None;
+        let mut best_row = None;
         let v = &self.v[..width];
-        for i in 0..n {
-            let row = &self.cost[i][..width];
-            let ui = self.u[i];
-            if row_min_reduced(row, v) - ui < best {
-                // Find the column: the first one attaining the row's minimum.
-                let mut bj = 0;
-                let mut bv = f32::INFINITY;
-                for (j, (&c, &vj)) in row.iter().zip(v).enumerate() {
-                    let r = c - vj;
-                    if r < bv {
-                        bv = r;
-                        bj = j;
-                    }
-                }
-                best = bv - ui;
-                at = Some((i, bj));
+        let mut i = self.next_row;
+        for scanned in 1..=n {
+            let r = row_min_reduced(&self.cost[i][..width], v) - self.u[i];
+            if r < best {
+                best = r;
+                best_row = Some(i);
+            }
+            i = if i + 1 == n { 0 } else { i + 1 };
+            if best_row.is_some() && scanned >= block {
+                break;
             }
         }
-        at
+        self.next_row = i;
+        // The column: the first one attaining the winning row's minimum.
+        let i = best_row?;
+        let mut bj = 0;
+        let mut bv = f32::INFINITY;
+        for (j, (&c, &vj)) in self.cost[i][..width].iter().zip(v).enumerate() {
+            let r = c - vj;
+            if r < bv {
+                bv = r;
+                bj = j;
+            }
+        }
+        Some((i, bj))
     }
 
     /// Pivot the cell (i, j) with reduced cost `rc` into the basis.
@@ -686,6 +758,90 @@ impl<const N: usize> EmdSolver<N> {
         }
         total.max(0.0)
     }
+}
+
+/// Vogel's penalty of one line: its two cheapest open cells.
+#[derive(Debug, Clone, Copy)]
+struct Pen {
+    penalty: f32,
+    first: u16,
+    second: u16,
+}
+
+impl Pen {
+    const EMPTY: Pen = Pen {
+        penalty: -1.0,
+        first: NONE,
+        second: NONE,
+    };
+
+    /// A scan with no cells yet.
+    #[inline(always)]
+    fn start() -> PenScan {
+        PenScan {
+            c1: f32::INFINITY,
+            c2: f32::INFINITY,
+            k1: NONE,
+            k2: NONE,
+        }
+    }
+
+    /// Whether closing cell `k` changes this penalty.
+    #[inline]
+    fn uses(&self, k: usize) -> bool {
+        self.first as usize == k || self.second as usize == k
+    }
+}
+
+/// A line's scan in progress: its two cheapest cells so far (closed cells cost +inf).
+struct PenScan {
+    c1: f32,
+    c2: f32,
+    k1: u16,
+    k2: u16,
+}
+
+impl PenScan {
+    #[inline(always)]
+    fn push(&mut self, k: usize, c: f32) {
+        if c < self.c2 {
+            if c < self.c1 {
+                (self.c2, self.k2) = (self.c1, self.k1);
+                (self.c1, self.k1) = (c, k as u16);
+            } else {
+                (self.c2, self.k2) = (c, k as u16);
+            }
+        }
+    }
+
+    /// The penalty: second cheapest minus cheapest; a line with one open cell has its cost.
+    #[inline(always)]
+    fn finish(self) -> Pen {
+        let penalty = if self.c2 < f32::INFINITY {
+            self.c2 - self.c1
+        } else if self.c1 < f32::INFINITY {
+            self.c1
+        } else {
+            -1.0
+        };
+        let second = if self.c2 < f32::INFINITY {
+            self.k2
+        } else {
+            NONE
+        };
+        Pen {
+            penalty,
+            first: self.k1,
+            second,
+        }
+    }
+}
+
+/// Rows per pricing block: about 4 sqrt(n m) cells, measured best on random problems of 8 to
+/// 64 points (`morphmatch bench emd`).
+fn block_rows(n: usize, m: usize) -> usize {
+    let cells = 4.0 * libm::sqrtf((n * m) as f32);
+    ((cells / m as f32) as usize).clamp(1, n)
 }
 
 /// `min_j (row_j - v_j)`, in eight independent lanes so it compiles to vector minimums.
@@ -792,12 +948,20 @@ mod tests {
             kind: JointKind::Linear,
         };
         let mut s = EmdSolver::<64>::new();
-        for n in [2usize, 4, 8, 16, 32, 64] {
+        let sizes: std::vec::Vec<usize> = match std::env::var("EMD_PROBE_SIZES") {
+            Ok(v) => v.split(',').map(|x| x.parse().unwrap()).collect(),
+            Err(_) => std::vec![2, 4, 8, 16, 32, 64],
+        };
+        for n in sizes {
             let mut times = std::vec::Vec::new();
             for _ in 0..200 {
                 let a = rng.set(n);
                 let b = rng.set(n);
-                let reps = (2000 / (n * n)).clamp(1, 200);
+                let reps = if std::env::var("EMD_PROBE_ONCE").is_ok() {
+                    1
+                } else {
+                    (2000 / (n * n)).clamp(1, 200)
+                };
                 let t0 = std::time::Instant::now();
                 for _ in 0..reps {
                     core::hint::black_box(

@@ -171,7 +171,7 @@ pub fn bound(i: &str) -> PResult<'_, f32> {
         ("+inf", f32::INFINITY),
         ("inf", f32::INFINITY),
     ] {
-        if r.len() >= k.len() && r[..k.len()].eq_ignore_ascii_case(k) {
+        if r.get(..k.len()).is_some_and(|p| p.eq_ignore_ascii_case(k)) {
             return Ok((&r[k.len()..], v));
         }
     }
@@ -737,6 +737,13 @@ mod tests {
         );
         assert!(numbers_line(" 1 2\n", 3).is_err());
         assert!(numbers_line(" 1 2 3 4\n", 3).is_err());
+    }
+
+    #[test]
+    fn regression_bound_non_char_boundary() {
+        // Found by the asf_amc fuzz target: a multi-byte character where `inf` might start.
+        assert!(bound("abѾ").is_err());
+        assert!(limit_pair("(-1 aѾ)").is_err());
     }
 
     #[test]

@@ -1,37 +1,301 @@
-//! placeholder: API fixed, implementation in progress
+//! The motion distance (paper eq. 1): the weighted sum over joints of the EMD between their
+//! feature sets, with centroid lower bounds and early abandoning.
+//!
+//! `D(A, B) = sum_j W_j · EMD_j(A_j, B_j)`. Given a bound (the current k-th best in a search, or a
+//! template's threshold), [`motion_distance`] first sums the joints' lower bounds and, while
+//! computing the exact EMDs joint by joint, keeps `exact so far + lower bounds of the rest`; as
+//! soon as that exceeds the bound it stops and says so ([`Distance::Abandoned`]) instead of
+//! computing the rest. A result at or under the bound is always computed in full, so abandoning
+//! never changes an answer that matters.
+//!
+//! ## The lower bounds
+//!
+//! - [`JointKind::Linear`]: the distance between the two sets' mass-weighted centroids in the
+//!   ground distance's space `(x, y, z, lambda·t)`. The ground distance is a Euclidean norm, so by
+//!   Jensen's inequality the centroid distance is at most any flow's cost (Rubner et al.).
+//! - [`JointKind::Angle`]: plain centroids are *not* a bound under circular differences (two
+//!   sets at +179 and -179 degrees have EMD 2 and centroids 358 apart). Each angle channel is
+//!   embedded on a circle of radius `R = 180/π` degrees, `θ -> (R cos θ, R sin θ)`: the chord
+//!   `2R sin(|Δ|/2)` never exceeds the arc `|Δ|` (the circular difference in degrees), so the
+//!   embedded distance is a Euclidean distance below the ground distance, and the centroid bound
+//!   in the embedding (7-D: 3 circles and time) is a lower bound of the EMD.
+//!
+//! Nothing here allocates or panics; the cost is one EMD per joint at most, plus O(n) per joint
+//! for the bounds (computed twice: once for the total, once as the joints are done, so that no
+//! per-joint storage is needed).
+
 use crate::emd::{EmdSolver, Ground};
 use crate::error::DistanceError;
-use crate::motion::Feature;
+use crate::motion::{Feature, JointKind};
 
-/// Per-joint metric.
+/// The ground distance parameters of one joint.
 pub type JointMetric = Ground;
 
-/// Outcome of a motion distance with an abandoning bound.
+/// The outcome of a motion distance with an abandoning bound.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Distance {
-    /// The distance, computed in full (it is at most the bound).
+    /// The distance, computed in full.
     Exact(f32),
-    /// The computation stopped: the distance is certainly above the bound; `lower_bound` is a
-    /// proven lower bound of it that exceeds the bound.
+    /// The computation stopped: the distance is certainly above the bound.
     Abandoned {
-        /// A lower bound of the distance, greater than the bound.
+        /// A proven lower bound of the distance, greater than the bound.
         lower_bound: f32,
     },
 }
 
-/// Centroid lower bound of the EMD of one joint.
-pub fn centroid_bound(_a: &[Feature], _b: &[Feature], _g: &Ground) -> f32 {
-    0.0
+impl Distance {
+    /// The exact distance, if it was computed.
+    pub fn exact(self) -> Option<f32> {
+        match self {
+            Distance::Exact(d) => Some(d),
+            Distance::Abandoned { .. } => None,
+        }
+    }
+
+    /// The exact distance, or the lower bound that exceeded the bound.
+    pub fn at_least(self) -> f32 {
+        match self {
+            Distance::Exact(d) => d,
+            Distance::Abandoned { lower_bound } => lower_bound,
+        }
+    }
 }
 
-/// Motion distance, paper eq. 1.
+/// Radius of the circle that embeds an angle in degrees so that arc length equals degrees.
+const R: f32 = 180.0 / core::f32::consts::PI;
+
+/// The mass-weighted centroid of one joint's feature set in the space where its lower bound is
+/// a Euclidean distance (see the [module docs](self)). Compute it once per set and reuse it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Centroid {
+    /// Linear: (x, y, z, lambda·t, 0, 0, 0); angle: (R cos x, R sin x, ..., lambda·t).
+    c: [f32; 7],
+}
+
+impl Centroid {
+    /// The centroid of `set` under `g`. Masses are normalised; a set with no positive finite
+    /// total mass gives the origin.
+    pub fn of(set: &[Feature], g: &Ground) -> Centroid {
+        let mut c = [0.0f32; 7];
+        let mut total = 0.0f32;
+        for f in set {
+            let m = f.m;
+            total += m;
+            match g.kind {
+                JointKind::Linear => {
+                    c[0] += m * f.p[0];
+                    c[1] += m * f.p[1];
+                    c[2] += m * f.p[2];
+                    c[3] += m * g.lambda * f.t;
+                }
+                JointKind::Angle => {
+                    for k in 0..3 {
+                        let (s, co) = libm::sincosf(f.p[k].to_radians());
+                        c[2 * k] += m * R * co;
+                        c[2 * k + 1] += m * R * s;
+                    }
+                    c[6] += m * g.lambda * f.t;
+                }
+            }
+        }
+        if !(total > 0.0 && total.is_finite()) {
+            return Centroid::default();
+        }
+        c.iter_mut().for_each(|v| *v /= total);
+        Centroid { c }
+    }
+
+    /// The lower bound between two sets' centroids (both computed under the same ground). NaN
+    /// from non-finite input becomes 0, which is always a valid bound.
+    pub fn bound(&self, other: &Centroid) -> f32 {
+        let mut s = 0.0f32;
+        for k in 0..7 {
+            let d = self.c[k] - other.c[k];
+            s += d * d;
+        }
+        let d = libm::sqrtf(s);
+        if d.is_finite() {
+            d
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The centroid lower bound of `EMD(a, b)` under `g`; see the [module docs](self).
+///
+/// ```
+/// use morphmatch_core::{distance::centroid_bound, Feature, Ground, JointKind};
+/// let a = [Feature::new([179.0, 0.0, 0.0], 0.0, 1.0)];
+/// let b = [Feature::new([-179.0, 0.0, 0.0], 0.0, 1.0)];
+/// let g = Ground { lambda: 128.0, kind: JointKind::Angle };
+/// let lb = centroid_bound(&a, &b, &g);
+/// assert!(lb <= 2.0 && lb > 1.99);
+/// ```
+pub fn centroid_bound(a: &[Feature], b: &[Feature], g: &Ground) -> f32 {
+    Centroid::of(a, g).bound(&Centroid::of(b, g))
+}
+
+/// The motion distance `sum_j weights[j] · EMD_j(a[j], b[j])` (paper eq. 1), abandoned as soon as
+/// it provably exceeds `bound` (pass `f32::INFINITY` for the exact distance always). A distance
+/// at or under the bound always comes back [`Distance::Exact`], bit for bit the value computed
+/// without a bound; once every joint is computed the result is exact even above the bound.
+///
+/// # Errors
+/// [`DistanceError::NoJoints`], [`DistanceError::JointCountMismatch`] (`a`, `b`, `weights` and
+/// `grounds` must have one entry per joint), [`DistanceError::BadWeight`] (negative, NaN or
+/// infinite), [`DistanceError::BadBound`] (NaN), and [`DistanceError::Emd`] for a joint whose
+/// EMD fails (empty, non-finite, capacity, ...).
+///
+/// ```
+/// use morphmatch_core::{distance::{motion_distance, Distance}, EmdSolver, Feature, Ground};
+/// let still = [Feature::new([0.0; 3], 0.0, 0.5), Feature::new([0.0; 3], 1.0, 0.5)];
+/// let moved = [Feature::new([30.0, 40.0, 0.0], 0.0, 0.5), Feature::new([30.0, 40.0, 0.0], 1.0, 0.5)];
+/// let (a, b): ([&[Feature]; 2], [&[Feature]; 2]) = ([&still, &still], [&still, &moved]);
+/// let mut solver = EmdSolver::<8>::new();
+/// let g = [Ground::default(); 2];
+/// let d = motion_distance(&mut solver, &a, &b, &[1.0, 0.5], &g, f32::INFINITY).unwrap();
+/// assert!((d.exact().unwrap() - 25.0).abs() < 1e-3);
+/// let d = motion_distance(&mut solver, &a, &b, &[1.0, 0.5], &g, 10.0).unwrap();
+/// assert!(matches!(d, Distance::Abandoned { lower_bound } if lower_bound > 10.0));
+/// ```
 pub fn motion_distance<const N: usize>(
-    _solver: &mut EmdSolver<N>,
-    _a: &[&[Feature]],
-    _b: &[&[Feature]],
-    _weights: &[f32],
-    _grounds: &[Ground],
-    _bound: f32,
+    solver: &mut EmdSolver<N>,
+    a: &[&[Feature]],
+    b: &[&[Feature]],
+    weights: &[f32],
+    grounds: &[Ground],
+    bound: f32,
 ) -> Result<Distance, DistanceError> {
-    Err(DistanceError::NoJoints)
+    let j = a.len();
+    if j == 0 {
+        return Err(DistanceError::NoJoints);
+    }
+    if b.len() != j || weights.len() != j || grounds.len() != j {
+        return Err(DistanceError::JointCountMismatch);
+    }
+    if let Some(joint) = weights.iter().position(|w| !(w.is_finite() && *w >= 0.0)) {
+        return Err(DistanceError::BadWeight { joint });
+    }
+    if bound.is_nan() {
+        return Err(DistanceError::BadBound);
+    }
+    let abandoning = bound < f32::INFINITY;
+    let lb = |k: usize| weights[k] * centroid_bound(a[k], b[k], &grounds[k]);
+    // Lower bounds of the joints not computed yet.
+    let mut rest = 0.0f32;
+    if abandoning {
+        rest = (0..j).map(lb).sum();
+        if rest > bound + 1e-5 * (rest.abs() + bound.abs()) {
+            return Ok(Distance::Abandoned { lower_bound: rest });
+        }
+    }
+    let mut exact = 0.0f32;
+    for k in 0..j {
+        if weights[k] == 0.0 {
+            continue;
+        }
+        let e = solver
+            .emd(a[k], b[k], &grounds[k])
+            .map_err(|error| DistanceError::Emd { joint: k, error })?;
+        exact += weights[k] * e;
+        if abandoning && k + 1 < j {
+            // The bound of a finished joint is replaced by its exact value. `rest` is a running
+            // difference, so it carries rounding: abandon only past a relative margin of 1e-5,
+            // so that a distance at the bound is never abandoned by noise.
+            rest = (rest - lb(k)).max(0.0);
+            let partial = exact + rest;
+            if partial > bound + 1e-5 * (partial.abs() + bound.abs()) {
+                return Ok(Distance::Abandoned {
+                    lower_bound: partial,
+                });
+            }
+        }
+    }
+    // Computed in full: exact, even if above the bound.
+    Ok(Distance::Exact(exact))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn set(x: f32) -> [Feature; 2] {
+        [
+            Feature::new([x, 0.0, 0.0], 0.0, 0.5),
+            Feature::new([x, 0.0, 0.0], 1.0, 0.5),
+        ]
+    }
+
+    #[test]
+    fn circular_bound_is_valid_across_180() {
+        let g = Ground {
+            lambda: 128.0,
+            kind: JointKind::Angle,
+        };
+        let (a, b) = (set(179.0), set(-179.0));
+        let mut s = EmdSolver::<4>::new();
+        let e = s.emd(&a, &b, &g).unwrap();
+        assert!((e - 2.0).abs() < 1e-3);
+        assert!(centroid_bound(&a, &b, &g) <= e + 1e-4);
+        // The plain centroid bound would claim 358.
+        let lin = Ground {
+            lambda: 128.0,
+            kind: JointKind::Linear,
+        };
+        assert!(centroid_bound(&a, &b, &lin) > 300.0);
+    }
+
+    #[test]
+    fn abandon_keeps_results_under_the_bound() {
+        let mut s = EmdSolver::<4>::new();
+        let (p, q) = (set(0.0), set(10.0));
+        let a: [&[Feature]; 3] = [&p, &p, &p];
+        let b: [&[Feature]; 3] = [&q, &p, &q];
+        let g = [Ground {
+            lambda: 1.0,
+            kind: JointKind::Linear,
+        }; 3];
+        let w = [1.0, 1.0, 2.0];
+        let full = motion_distance(&mut s, &a, &b, &w, &g, f32::INFINITY).unwrap();
+        assert_eq!(full, Distance::Exact(30.0));
+        assert_eq!(
+            motion_distance(&mut s, &a, &b, &w, &g, 30.0).unwrap(),
+            Distance::Exact(30.0)
+        );
+        let cut = motion_distance(&mut s, &a, &b, &w, &g, 9.0).unwrap();
+        assert!(matches!(cut, Distance::Abandoned { lower_bound } if lower_bound > 9.0));
+        // Here the centroid bounds are tight: the sum of bounds alone (30) decides.
+        let cut = motion_distance(&mut s, &a, &b, &w, &g, 29.0).unwrap();
+        assert_eq!(cut, Distance::Abandoned { lower_bound: 30.0 });
+    }
+
+    #[test]
+    fn errors() {
+        let mut s = EmdSolver::<4>::new();
+        let p = set(0.0);
+        let a: [&[Feature]; 1] = [&p];
+        let g = [Ground::default()];
+        assert_eq!(
+            motion_distance(&mut s, &[], &[], &[], &[], 1.0),
+            Err(DistanceError::NoJoints)
+        );
+        assert_eq!(
+            motion_distance(&mut s, &a, &a, &[1.0, 1.0], &g, 1.0),
+            Err(DistanceError::JointCountMismatch)
+        );
+        assert_eq!(
+            motion_distance(&mut s, &a, &a, &[f32::NAN], &g, 1.0),
+            Err(DistanceError::BadWeight { joint: 0 })
+        );
+        assert_eq!(
+            motion_distance(&mut s, &a, &a, &[1.0], &g, f32::NAN),
+            Err(DistanceError::BadBound)
+        );
+        let empty: [&[Feature]; 1] = [&[]];
+        assert!(matches!(
+            motion_distance(&mut s, &empty, &a, &[1.0], &g, f32::INFINITY),
+            Err(DistanceError::Emd { joint: 0, .. })
+        ));
+    }
 }

@@ -182,8 +182,12 @@ pub struct EmdSolver<const N: usize> {
     bx: [[f32; N]; 4],
     supply: [f32; N],
     demand: [f32; N],
-    u: [f32; N],
-    v: [f32; N],
+    /// Potentials in f64, so that a chain of up to n + m costs adds no visible rounding, and
+    /// their f32 copies for vectorised pricing.
+    u: [f64; N],
+    v: [f64; N],
+    pu: [f32; N],
+    pv: [f32; N],
     parent: Nodes<u16, N>,
     flow: Nodes<Q, N>,
     depth: Nodes<u16, N>,
@@ -227,6 +231,8 @@ impl<const N: usize> EmdSolver<N> {
             demand: [0.0; N],
             u: [0.0; N],
             v: [0.0; N],
+            pu: [0.0; N],
+            pv: [0.0; N],
             parent: Nodes::new(NONE),
             flow: Nodes::new(Q::ZERO),
             depth: Nodes::new(0),
@@ -296,16 +302,17 @@ impl<const N: usize> EmdSolver<N> {
             self.bx[3][j] = f.t * g.lambda;
         }
         let width = m.next_multiple_of(8).min(N);
-        self.v[m..width].iter_mut().for_each(|v| *v = 0.0);
+        self.pv[m..width].iter_mut().for_each(|v| *v = 0.0);
         let max_cost = self.fill_costs(a, m, width, g);
         if !max_cost.is_finite() {
             return Err(EmdError::NonFinite);
         }
         self.initial_basis(n, m);
         self.index_tree(n, m);
-        // Reduced costs above this are rounding noise of the potentials (sums of up to n + m
-        // costs in f32).
-        let tol = max_cost * 1e-5;
+        // Reduced costs `c - u - v` priced in f32 carry about 2 ulp of the largest cost of
+        // rounding; above this margin they are noise. The final cost is then within
+        // `tol` (times the unit mass) of the optimum.
+        let tol = max_cost * 1e-6;
         let cap = 64 * (n + m) + 256;
         let block = block_rows(n, m);
         self.next_row = 0;
@@ -557,6 +564,7 @@ impl<const N: usize> EmdSolver<N> {
             self.link(id, p);
         }
         self.u[0] = 0.0;
+        self.pu[0] = 0.0;
         self.depth.set(0, 0);
         self.refresh_subtree(0);
     }
@@ -624,10 +632,12 @@ impl<const N: usize> EmdSolver<N> {
         if x < N {
             // x is row i, y is column j: v_j = c_ij - u_i.
             let j = y - N;
-            self.v[j] = self.cost[x][j] - self.u[x];
+            self.v[j] = f64::from(self.cost[x][j]) - self.u[x];
+            self.pv[j] = self.v[j] as f32;
         } else {
             let j = x - N;
-            self.u[y] = self.cost[y][j] - self.v[j];
+            self.u[y] = f64::from(self.cost[y][j]) - self.v[j];
+            self.pu[y] = self.u[y] as f32;
         }
         self.depth.set(y, self.depth.get(x) + 1);
     }
@@ -639,10 +649,10 @@ impl<const N: usize> EmdSolver<N> {
     fn price(&mut self, n: usize, width: usize, block: usize, tol: f32) -> Option<(usize, usize)> {
         let mut best = -tol;
         let mut best_row = None;
-        let v = &self.v[..width];
+        let v = &self.pv[..width];
         let mut i = self.next_row;
         for scanned in 1..=n {
-            let r = row_min_reduced(&self.cost[i][..width], v) - self.u[i];
+            let r = row_min_reduced(&self.cost[i][..width], v) - self.pu[i];
             if r < best {
                 best = r;
                 best_row = Some(i);
@@ -867,9 +877,11 @@ fn row_min_reduced(row: &[f32], v: &[f32]) -> f32 {
     best
 }
 
-/// Validate a set's masses and coordinates; its total mass.
+/// Validate a set's masses and coordinates; its total mass. Summed in f64, which is exact for
+/// any realistic set of f32 masses, so that two orderings of the same masses give the same total
+/// and identical sets normalise to identical masses.
 fn total_mass(s: &[Feature]) -> Result<f32, EmdError> {
-    let mut total = 0.0f32;
+    let mut total = 0.0f64;
     for f in s {
         if !f.is_finite() {
             return Err(EmdError::NonFinite);
@@ -877,8 +889,9 @@ fn total_mass(s: &[Feature]) -> Result<f32, EmdError> {
         if f.m < 0.0 {
             return Err(EmdError::BadMass);
         }
-        total += f.m;
+        total += f64::from(f.m);
     }
+    let total = total as f32;
     if !(total > 0.0) || !total.is_finite() {
         return Err(EmdError::BadMass);
     }

@@ -168,7 +168,8 @@ fn dp<S: KeyStore + ?Sized>(
 /// use morphmatch_core::simplify::key_indices;
 /// let curve = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 50.0, 0.0], [3.0, 0.0, 0.0]];
 /// let mut idx = [0u32; 4];
-/// let k = key_indices(&curve, 10.0, &mut idx).unwrap();
+/// // Sample 1 is 25 from the chord 0-2 at its own time: under a tolerance of 30.
+/// let k = key_indices(&curve, 30.0, &mut idx).unwrap();
 /// assert_eq!(&idx[..k], &[0, 2, 3]);
 /// ```
 pub fn key_indices(
@@ -190,7 +191,7 @@ pub fn key_indices(
 /// use morphmatch_core::{simplify::simplify, Feature};
 /// let curve = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 50.0, 0.0], [3.0, 0.0, 0.0]];
 /// let mut f = [Feature::default(); 4];
-/// let k = simplify(&curve, 10.0, &mut f).unwrap();
+/// let k = simplify(&curve, 30.0, &mut f).unwrap();
 /// assert_eq!(k, 3);
 /// assert_eq!(f[1].t, 2.0 / 3.0);
 /// let total: f32 = f[..k].iter().map(|f| f.m).sum();
@@ -255,8 +256,11 @@ mod tests {
             [0.0; 3],
         ];
         let mut idx = [0u32; 5];
-        let k = key_indices(&s, 10.0, &mut idx).unwrap();
+        let k = key_indices(&s, 15.0, &mut idx).unwrap();
         assert_eq!(&idx[..k], &[0, 2, 4]);
+        // Sample 1 lies 14 from the chord 0-2 at its own time (15), so a tolerance of 10 keeps it.
+        let k = key_indices(&s, 10.0, &mut idx).unwrap();
+        assert_eq!(&idx[..k], &[0, 1, 2, 3, 4]);
     }
 
     #[test]

@@ -13,6 +13,7 @@
 pub mod bench;
 pub mod cli;
 pub mod commands;
+pub mod compare;
 pub mod formats;
 pub mod manifest;
 pub mod motion;

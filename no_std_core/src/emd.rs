@@ -37,6 +37,9 @@
 //! (16 KiB at N = 64, 64 KiB at N = 128); no allocation. Each pivot costs O(n m); the number of
 //! pivots is measured by `morphmatch bench emd`. Nothing panics: every input is validated.
 
+// Index loops over parallel per-row and per-column arrays read more plainly than zipped iterators.
+#![allow(clippy::needless_range_loop)]
+
 use crate::error::{Capacity, EmdError};
 use crate::motion::{Feature, JointKind};
 
@@ -103,11 +106,6 @@ impl Q {
         } else {
             self.v < o.v
         }
-    }
-    #[inline]
-    #[cfg(test)]
-    fn is_pos(self) -> bool {
-        Q::ZERO.lt(self)
     }
     #[inline]
     fn add(self, o: Q) -> Q {
@@ -316,10 +314,7 @@ impl<const N: usize> EmdSolver<N> {
         let cap = 64 * (n + m) + 256;
         let block = block_rows(n, m);
         self.next_row = 0;
-        loop {
-            let Some((i, j)) = self.price(n, width, block, tol) else {
-                break;
-            };
+        while let Some((i, j)) = self.price(n, width, block, tol) {
             if self.stats.pivots as usize >= cap {
                 return Err(EmdError::IterationLimit { pivots: cap });
             }
@@ -892,7 +887,7 @@ fn total_mass(s: &[Feature]) -> Result<f32, EmdError> {
         total += f64::from(f.m);
     }
     let total = total as f32;
-    if !(total > 0.0) || !total.is_finite() {
+    if total.is_nan() || total <= 0.0 || total.is_infinite() {
         return Err(EmdError::BadMass);
     }
     Ok(total)

@@ -230,7 +230,7 @@ pub fn assign_masses(features: &mut [Feature]) {
         return;
     }
     let span = features[k - 1].t - features[0].t;
-    if k == 1 || !(span > 0.0) {
+    if k == 1 || span.is_nan() || span <= 0.0 {
         let m = 1.0 / k as f32;
         features.iter_mut().for_each(|f| f.m = m);
         return;

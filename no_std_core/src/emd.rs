@@ -200,7 +200,6 @@ pub struct EmdSolver<const N: usize> {
     cell_col: Nodes<u16, N>,
     cell_flow: Nodes<Q, N>,
     adj: [Nodes<u16, N>; 2],
-    col_open: [bool; N],
     /// Where block pricing resumes.
     next_row: usize,
     stats: SolveStats,
@@ -242,7 +241,6 @@ impl<const N: usize> EmdSolver<N> {
             cell_col: Nodes::new(0),
             cell_flow: Nodes::new(Q::ZERO),
             adj: [Nodes::new(0); 2],
-            col_open: [false; N],
             next_row: 0,
             stats: SolveStats { pivots: 0 },
         }
@@ -382,42 +380,46 @@ impl<const N: usize> EmdSolver<N> {
             };
         }
         rem_d[m - 1].k = n as i32;
-        let mut row_open = [false; N];
-        row_open[..n].iter_mut().for_each(|o| *o = true);
-        self.col_open[..m].iter_mut().for_each(|o| *o = true);
-        // Per line: penalty (second cheapest - cheapest) and the cheapest and second cells.
         // Closed lines add +inf to their cells, so scans need no branches on openness.
         let mut row_mask = [0.0f32; N];
         let mut col_mask = [0.0f32; N];
-        let mut row_pen = [Pen::EMPTY; N];
-        let mut col_pen = [Pen::EMPTY; N];
+        // Per line its two cheapest open costs; the penalty is their difference, -1 once closed.
+        let mut row_two = [(0.0f32, 0.0f32); N];
+        let mut col_two = [(0.0f32, 0.0f32); N];
+        let mut row_pen = [-1.0f32; N];
+        let mut col_pen = [-1.0f32; N];
         for i in 0..n {
-            row_pen[i] = self.row_pen(i, m, &col_mask);
+            row_two[i] = two_min(self.cost[i][..m].iter().copied());
+            row_pen[i] = penalty(row_two[i]);
         }
+        self.col_two_all(n, m, &mut col_two);
         for j in 0..m {
-            col_pen[j] = self.col_pen(j, n, &row_mask);
+            col_pen[j] = penalty(col_two[j]);
         }
         let (mut open_rows, mut open_cols) = (n, m);
         let mut cells = 0usize;
         while cells < n + m - 1 {
             // The line of largest penalty; rows win ties.
-            let mut best = -1.0f32;
-            let mut pick = (true, 0usize);
-            for i in 0..n {
-                if row_open[i] && row_pen[i].penalty > best {
-                    best = row_pen[i].penalty;
-                    pick = (true, i);
+            let (mut best, mut pick) = (-1.0f32, (true, 0usize));
+            for (i, &p) in row_pen[..n].iter().enumerate() {
+                if p > best {
+                    (best, pick) = (p, (true, i));
                 }
             }
-            for j in 0..m {
-                if self.col_open[j] && col_pen[j].penalty > best {
-                    best = col_pen[j].penalty;
-                    pick = (false, j);
+            for (j, &p) in col_pen[..m].iter().enumerate() {
+                if p > best {
+                    (best, pick) = (p, (false, j));
                 }
             }
             let (i, j) = match pick {
-                (true, i) => (i, row_pen[i].first as usize),
-                (false, j) => (col_pen[j].first as usize, j),
+                (true, i) => {
+                    let row = self.cost[i][..m].iter().zip(&col_mask[..m]);
+                    (i, argmin(row.map(|(c, k)| c + k)))
+                }
+                (false, j) => {
+                    let col = self.cost[..n].iter().zip(&row_mask[..n]);
+                    (argmin(col.map(|(r, k)| r[j] + k)), j)
+                }
             };
             // Close the line that runs out; never empty one side while the other has lines.
             let close_row = if open_cols == 1 {
@@ -435,21 +437,26 @@ impl<const N: usize> EmdSolver<N> {
             rem_s[i] = rem_s[i].sub(x);
             rem_d[j] = rem_d[j].sub(x);
             if close_row {
-                row_open[i] = false;
                 row_mask[i] = f32::INFINITY;
+                row_pen[i] = -1.0;
                 open_rows -= 1;
+                // A column's penalty changes only if the closed cell was one of its two cheapest.
                 for jj in 0..m {
-                    if self.col_open[jj] && col_pen[jj].uses(i) {
-                        col_pen[jj] = self.col_pen(jj, n, &row_mask);
+                    if col_pen[jj] >= 0.0 && self.cost[i][jj] <= col_two[jj].1 {
+                        let col = self.cost[..n].iter().zip(&row_mask[..n]);
+                        col_two[jj] = two_min(col.map(|(r, k)| r[jj] + k));
+                        col_pen[jj] = penalty(col_two[jj]);
                     }
                 }
             } else {
-                self.col_open[j] = false;
                 col_mask[j] = f32::INFINITY;
+                col_pen[j] = -1.0;
                 open_cols -= 1;
                 for ii in 0..n {
-                    if row_open[ii] && row_pen[ii].uses(j) {
-                        row_pen[ii] = self.row_pen(ii, m, &col_mask);
+                    if row_pen[ii] >= 0.0 && self.cost[ii][j] <= row_two[ii].1 {
+                        let row = self.cost[ii][..m].iter().zip(&col_mask[..m]);
+                        row_two[ii] = two_min(row.map(|(c, k)| c + k));
+                        row_pen[ii] = penalty(row_two[ii]);
                     }
                 }
             }
@@ -460,22 +467,22 @@ impl<const N: usize> EmdSolver<N> {
         self.hang_tree(n, m, cells);
     }
 
-    /// Vogel's penalty of row `i` over the open columns.
-    fn row_pen(&self, i: usize, m: usize, col_mask: &[f32; N]) -> Pen {
-        let mut p = Pen::start();
-        for (j, (&c, &mask)) in self.cost[i][..m].iter().zip(&col_mask[..m]).enumerate() {
-            p.push(j, c + mask);
+    /// The two cheapest costs of every column, scanning rows so that the inner loop runs over
+    /// contiguous columns and vectorises.
+    fn col_two_all(&self, n: usize, m: usize, out: &mut [(f32, f32); N]) {
+        let mut m1 = [f32::INFINITY; N];
+        let mut m2 = [f32::INFINITY; N];
+        for row in &self.cost[..n] {
+            for j in 0..m {
+                let c = row[j];
+                let hi = if c > m1[j] { c } else { m1[j] };
+                m2[j] = if hi < m2[j] { hi } else { m2[j] };
+                m1[j] = if c < m1[j] { c } else { m1[j] };
+            }
         }
-        p.finish()
-    }
-
-    /// Vogel's penalty of column `j` over the open rows.
-    fn col_pen(&self, j: usize, n: usize, row_mask: &[f32; N]) -> Pen {
-        let mut p = Pen::start();
-        for (i, (row, &mask)) in self.cost[..n].iter().zip(&row_mask[..n]).enumerate() {
-            p.push(i, row[j] + mask);
+        for j in 0..m {
+            out[j] = (m1[j], m2[j]);
         }
-        p.finish()
     }
 
     /// Turn the `cells` basic cells in (`cell_row`, `cell_col`, `cell_flow`) into a spanning tree
@@ -765,81 +772,39 @@ impl<const N: usize> EmdSolver<N> {
     }
 }
 
-/// Vogel's penalty of one line: its two cheapest open cells.
-#[derive(Debug, Clone, Copy)]
-struct Pen {
-    penalty: f32,
-    first: u16,
-    second: u16,
+/// The two smallest values (+inf where missing), branch-free so that it vectorises.
+#[inline]
+fn two_min(values: impl Iterator<Item = f32>) -> (f32, f32) {
+    let (mut m1, mut m2) = (f32::INFINITY, f32::INFINITY);
+    for c in values {
+        let hi = if c > m1 { c } else { m1 };
+        m2 = if hi < m2 { hi } else { m2 };
+        m1 = if c < m1 { c } else { m1 };
+    }
+    (m1, m2)
 }
 
-impl Pen {
-    const EMPTY: Pen = Pen {
-        penalty: -1.0,
-        first: NONE,
-        second: NONE,
-    };
-
-    /// A scan with no cells yet.
-    #[inline(always)]
-    fn start() -> PenScan {
-        PenScan {
-            c1: f32::INFINITY,
-            c2: f32::INFINITY,
-            k1: NONE,
-            k2: NONE,
-        }
-    }
-
-    /// Whether closing cell `k` changes this penalty.
-    #[inline]
-    fn uses(&self, k: usize) -> bool {
-        self.first as usize == k || self.second as usize == k
+/// Vogel's penalty of a line from its two cheapest open costs: their difference; a line with
+/// one open cell has that cell's cost.
+#[inline]
+fn penalty((c1, c2): (f32, f32)) -> f32 {
+    if c2 < f32::INFINITY {
+        c2 - c1
+    } else {
+        c1
     }
 }
 
-/// A line's scan in progress: its two cheapest cells so far (closed cells cost +inf).
-struct PenScan {
-    c1: f32,
-    c2: f32,
-    k1: u16,
-    k2: u16,
-}
-
-impl PenScan {
-    #[inline(always)]
-    fn push(&mut self, k: usize, c: f32) {
-        if c < self.c2 {
-            if c < self.c1 {
-                (self.c2, self.k2) = (self.c1, self.k1);
-                (self.c1, self.k1) = (c, k as u16);
-            } else {
-                (self.c2, self.k2) = (c, k as u16);
-            }
+/// The index of the first smallest value.
+#[inline]
+fn argmin(values: impl Iterator<Item = f32>) -> usize {
+    let (mut best, mut at) = (f32::INFINITY, 0);
+    for (k, c) in values.enumerate() {
+        if c < best {
+            (best, at) = (c, k);
         }
     }
-
-    /// The penalty: second cheapest minus cheapest; a line with one open cell has its cost.
-    #[inline(always)]
-    fn finish(self) -> Pen {
-        let penalty = if self.c2 < f32::INFINITY {
-            self.c2 - self.c1
-        } else if self.c1 < f32::INFINITY {
-            self.c1
-        } else {
-            -1.0
-        };
-        let second = if self.c2 < f32::INFINITY {
-            self.k2
-        } else {
-            NONE
-        };
-        Pen {
-            penalty,
-            first: self.k1,
-            second,
-        }
-    }
+    at
 }
 
 /// Rows per pricing block: about 4 sqrt(n m) cells, measured best on random problems of 8 to

@@ -92,7 +92,7 @@ fn terms(p: &Pair) -> Result<Vec<f64>, TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(gen::config(400, 0xab_0001))]
+    #![proptest_config(gen::config(600, 0xab_0001))]
 
     /// With an infinite bound the result is `Exact`, and equals eq. 1 (1e-4 relative).
     #[test]
@@ -123,8 +123,9 @@ proptest! {
         };
         match run(&p, bound) {
             Ok(Distance::Exact(v)) => {
-                prop_assert!((f64::from(v) - f64::from(d)).abs() <= 1e-5 * f64::from(d).max(1.0),
-                    "bound {bound}: Exact({v}) but the exact distance is {d}");
+                // distance.rs documents the value as bit for bit the one computed without a bound.
+                prop_assert_eq!(v.to_bits(), d.to_bits(),
+                    "bound {}: Exact({}) but the exact distance is {}", bound, v, d);
             }
             Ok(Distance::Abandoned { lower_bound }) => {
                 prop_assert!(d > bound, "distance {d} <= bound {bound}, yet abandoned with lower bound {lower_bound}");

@@ -40,9 +40,9 @@ fn check(c: &Case) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(gen::config(1000, 0xe3d_0001))]
+    #![proptest_config(gen::config(2000, 0xe3d_0001))]
 
-    /// 1,000 problems of every class (general, identical, one against many, assignment,
+    /// 2,000 problems of every class (general, identical, one against many, assignment,
     /// duplicates), sizes 1..=40, both kinds, lambda 1 and 128.
     #[test]
     fn emd_equals_lp_optimum(c in gen::case()) {
@@ -51,7 +51,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(gen::config(60, 0xe3d_0002))]
+    #![proptest_config(gen::config(150, 0xe3d_0002))]
 
     /// Large assignment problems (uniform masses, n = m in 30..=40), both kinds: the most
     /// degenerate bases a transportation simplex meets.
@@ -93,4 +93,79 @@ pub fn emd(
             b.len()
         ))
     })
+}
+
+/// A random-walk joint curve of 2..=48 frames simplified by the core's Douglas-Peucker (at most
+/// 40 key points kept, the LP oracle's budget): the feature sets the EMD really meets.
+fn dp_set(kind: JointKind) -> impl Strategy<Value = Vec<morphmatch_core::Feature>> {
+    (
+        prop::collection::vec([-20.0f32..20.0, -20.0f32..20.0, -20.0f32..20.0], 2..=48),
+        0.0f32..20.0,
+    )
+        .prop_map(move |(steps, eps)| {
+            // Angle curves wander over several hundred degrees, so the wrap matters.
+            let k = if kind == JointKind::Angle { 5.0 } else { 1.0 };
+            let mut p = [0.0f32; 3];
+            let s: Vec<[f32; 3]> = steps
+                .iter()
+                .map(|d| {
+                    p = [p[0] + k * d[0], p[1] + k * d[1], p[2] + k * d[2]];
+                    p
+                })
+                .collect();
+            let mut f = vec![morphmatch_core::Feature::default(); s.len()];
+            let k = morphmatch_core::simplify::simplify(&s, eps, &mut f).unwrap();
+            f.truncate(k.min(40));
+            morphmatch_core::simplify::assign_masses(&mut f);
+            f
+        })
+}
+
+proptest! {
+    #![proptest_config(gen::config(60, 0xe3d_0003))]
+
+    /// Feature sets from the core's own Douglas-Peucker of random walks.
+    #[test]
+    fn emd_equals_lp_on_simplified_curves(
+        (g, a, b) in gen::ground().prop_flat_map(|g| (Just(g), dp_set(g.kind), dp_set(g.kind)))
+    ) {
+        check(&Case { class: Class::General, g, a, b })?;
+    }
+
+    /// Totals within the accepted 1e-3 of each other (and not exactly 1) are normalised: the
+    /// EMD is that of the normalised sets.
+    #[test]
+    fn emd_normalises_totals_within_tolerance(
+        c in gen::case(),
+        sa in -4e-4f32..4e-4,
+        sb in -4e-4f32..4e-4,
+    ) {
+        let mut c = c;
+        for f in &mut c.a {
+            f.m *= 1.0 + sa;
+        }
+        for f in &mut c.b {
+            f.m *= 1.0 + sb;
+        }
+        check(&c)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(gen::config(200, 0xe3d_0004))]
+
+    /// Sets at exactly the solver's capacity (8), shared solver reused across sizes.
+    #[test]
+    fn emd_equals_lp_at_capacity(
+        (g, a, b) in gen::ground().prop_flat_map(|g| (Just(g), gen::set(8, g.kind), (1usize..=8).prop_flat_map(move |m| gen::set(m, g.kind))))
+    ) {
+        thread_local! {
+            static SMALL: RefCell<EmdSolver<8>> = const { RefCell::new(EmdSolver::new()) };
+        }
+        let want = lp_emd(&a, &b, g.lambda, g.kind).cost;
+        for (x, y) in [(&a, &b), (&b, &a)] {
+            let got = SMALL.with(|s| s.borrow_mut().emd(x, y, &g));
+            prop_assert!(matches!(got, Ok(d) if close(d, want)), "{:?} n={} m={}: {:?}, LP {}", g, x.len(), y.len(), got, want);
+        }
+    }
 }

@@ -316,7 +316,7 @@ impl<const N: usize> EmdSolver<N> {
             if self.stats.pivots as usize >= cap {
                 return Err(EmdError::IterationLimit { pivots: cap });
             }
-            self.pivot(i, j);
+            self.pivot(i, j)?;
             self.stats.pivots += 1;
         }
         Ok(self.objective(n, m))
@@ -680,7 +680,11 @@ impl<const N: usize> EmdSolver<N> {
     }
 
     /// Pivot the cell (i, j) with reduced cost `rc` into the basis.
-    fn pivot(&mut self, i: usize, j: usize) {
+    ///
+    /// # Errors
+    /// [`EmdError::Numerical`] if the tree walk meets an inconsistency (never expected: a guard
+    /// so that no input can make it index out of bounds).
+    fn pivot(&mut self, i: usize, j: usize) -> Result<(), EmdError> {
         let ri = i;
         let cj = N + j;
         // Walk the cycle: find the leaving arc (minimum flow among decreasing arcs). An arc is
@@ -705,6 +709,9 @@ impl<const N: usize> EmdSolver<N> {
                 }
             };
         while x != y {
+            if x == NONE as usize || y == NONE as usize {
+                return Err(EmdError::Numerical);
+            }
             let dx = self.depth.get(x);
             let dy = self.depth.get(y);
             if dx >= dy {
@@ -719,6 +726,9 @@ impl<const N: usize> EmdSolver<N> {
                 }
                 y = self.parent.get(y) as usize;
             }
+        }
+        if leave == NONE as usize {
+            return Err(EmdError::Numerical);
         }
         let apex = x;
         // Apply θ around the cycle.
@@ -758,6 +768,7 @@ impl<const N: usize> EmdSolver<N> {
         }
         self.set_from_parent(start, other);
         self.refresh_subtree(start);
+        Ok(())
     }
 
     /// The cost of the current flow.

@@ -94,6 +94,8 @@ pub enum EmdError {
         /// The cap that was hit.
         pivots: usize,
     },
+    /// The simplex's basis became inconsistent through rounding (never expected; a guard).
+    Numerical,
 }
 
 impl fmt::Display for EmdError {
@@ -156,3 +158,115 @@ impl fmt::Display for DistanceError {
 }
 
 impl core::error::Error for DistanceError {}
+
+/// Which of a baseline's two series an error is about ([`DtwError`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Series {
+    /// The first series argument (`a`, the query).
+    First,
+    /// The second series argument (`b`, the candidate).
+    Second,
+}
+
+impl fmt::Display for Series {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Series::First => "first series",
+            Series::Second => "second series",
+        })
+    }
+}
+
+/// Errors of the DTW and Uniform Scaling baselines ([`crate::dtw`], [`crate::scaling`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum DtwError {
+    /// The frame metric has no joints.
+    NoJoints,
+    /// The metric's weights and kinds have different lengths.
+    JointCountMismatch,
+    /// A joint weight is negative, NaN or infinite.
+    BadWeight {
+        /// The joint.
+        joint: usize,
+    },
+    /// A series has no frames.
+    Empty {
+        /// Which series.
+        series: Series,
+    },
+    /// A series' sample count is not a multiple of the joint count.
+    Ragged {
+        /// Which series.
+        series: Series,
+    },
+    /// A sample holds NaN or an infinity.
+    NonFinite {
+        /// Which series.
+        series: Series,
+        /// The first frame that holds one.
+        frame: usize,
+    },
+    /// A sample is beyond the magnitude limit of its joint kind ([`crate::dtw::MAX_ANGLE`],
+    /// [`crate::dtw::MAX_LINEAR`]), where the distance arithmetic would lose its meaning.
+    OutOfRange {
+        /// Which series.
+        series: Series,
+        /// The first frame that holds one.
+        frame: usize,
+    },
+    /// The abandoning bound is NaN.
+    BadBound,
+    /// The maximum scale factor is NaN, infinite or below 1.
+    BadScale,
+    /// A series is shorter than the comparison needs (Uniform Scaling: the query and the
+    /// candidate must have at least `n` frames).
+    TooShort {
+        /// Which series.
+        series: Series,
+        /// The frames it needs.
+        needed: usize,
+    },
+    /// The caller-provided scratch or output storage is too small.
+    ScratchTooSmall {
+        /// The length it needs.
+        needed: usize,
+    },
+    /// The envelope was built for another length, joint count or radius than it is used with.
+    EnvelopeMismatch,
+    /// The distance overflowed `f32` (finite inputs with huge values or weights).
+    Overflow,
+}
+
+impl fmt::Display for DtwError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DtwError::NoJoints => f.write_str("no joints"),
+            DtwError::JointCountMismatch => f.write_str("weights and kinds differ in length"),
+            DtwError::BadWeight { joint } => write!(f, "bad weight for joint {joint}"),
+            DtwError::Empty { series } => write!(f, "{series} has no frames"),
+            DtwError::Ragged { series } => {
+                write!(f, "{series}: sample count is not a multiple of the joints")
+            }
+            DtwError::NonFinite { series, frame } => {
+                write!(f, "{series}: non-finite value in frame {frame}")
+            }
+            DtwError::OutOfRange { series, frame } => {
+                write!(f, "{series}: value out of range in frame {frame}")
+            }
+            DtwError::BadBound => f.write_str("abandoning bound is nan"),
+            DtwError::BadScale => f.write_str("maximum scale must be finite and at least 1"),
+            DtwError::TooShort { series, needed } => {
+                write!(f, "{series} is shorter than {needed} frames")
+            }
+            DtwError::ScratchTooSmall { needed } => {
+                write!(f, "scratch too small: {needed} elements needed")
+            }
+            DtwError::EnvelopeMismatch => f.write_str("envelope does not fit the series"),
+            DtwError::Overflow => f.write_str("distance overflowed f32"),
+        }
+    }
+}
+
+impl core::error::Error for DtwError {}

@@ -115,6 +115,7 @@ impl fmt::Display for EmdError {
                     "transportation simplex did not converge in {pivots} pivots"
                 )
             }
+            EmdError::Numerical => f.write_str("transportation simplex lost its basis to rounding"),
         }
     }
 }

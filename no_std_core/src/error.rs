@@ -17,6 +17,10 @@ pub enum Capacity {
     Joints,
     /// Samples of a series (index arithmetic must stay exact in `f32`).
     Samples,
+    /// Frames of the matcher's ring.
+    Frames,
+    /// Templates of a matcher or pack.
+    Templates,
 }
 
 impl fmt::Display for Capacity {
@@ -26,6 +30,8 @@ impl fmt::Display for Capacity {
             Capacity::EmdPoints => "emd points",
             Capacity::Joints => "joints",
             Capacity::Samples => "samples",
+            Capacity::Frames => "frames",
+            Capacity::Templates => "templates",
         })
     }
 }
@@ -271,3 +277,253 @@ impl fmt::Display for DtwError {
 }
 
 impl core::error::Error for DtwError {}
+
+/// Errors of the streaming matcher ([`crate::matcher`], [`crate::incremental`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum StreamError {
+    /// A frame's joint count differs from the templates'.
+    JointCountMismatch {
+        /// Joints the templates have.
+        expected: usize,
+        /// Joints the frame has.
+        found: usize,
+    },
+    /// A sample holds NaN or an infinity; the frame was ignored.
+    NonFinite {
+        /// The joint.
+        joint: usize,
+    },
+    /// A frame's timestamp is earlier than the previous frame's; the frame was ignored.
+    TimeWentBack,
+    /// The stream does not yet reach back to the window's start.
+    NotEnoughFrames,
+    /// A capacity of the matcher was exceeded.
+    CapacityExceeded {
+        /// What ran out.
+        what: Capacity,
+        /// The capacity that was exceeded.
+        capacity: usize,
+    },
+    /// The configuration or the templates are unusable (zero hop, no scales, a template of
+    /// under two frames, a window longer than the ring, ...).
+    BadConfig,
+    /// The motion distance failed.
+    Distance(DistanceError),
+}
+
+impl fmt::Display for StreamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StreamError::JointCountMismatch { expected, found } => {
+                write!(f, "frame has {found} joints, the templates {expected}")
+            }
+            StreamError::NonFinite { joint } => write!(f, "non-finite sample in joint {joint}"),
+            StreamError::TimeWentBack => f.write_str("timestamp earlier than the previous frame's"),
+            StreamError::NotEnoughFrames => f.write_str("not enough frames for the window yet"),
+            StreamError::CapacityExceeded { what, capacity } => {
+                write!(f, "capacity exceeded: more than {capacity} {what}")
+            }
+            StreamError::BadConfig => f.write_str("unusable matcher configuration or templates"),
+            StreamError::Distance(e) => write!(f, "distance: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for StreamError {}
+
+/// Errors of reading a template pack ([`crate::pack`]). Offsets count bytes from the pack's start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum PackError {
+    /// The bytes end inside an item (or before the smallest possible pack).
+    Truncated {
+        /// Where the item that does not fit starts.
+        offset: usize,
+    },
+    /// The first four bytes are not `MMPK`.
+    BadMagic,
+    /// A format version this build does not read.
+    UnsupportedVersion {
+        /// The version in the pack.
+        version: u16,
+    },
+    /// Flags that version 1 does not define (they must be 0).
+    BadFlags {
+        /// The flags in the pack.
+        flags: u16,
+    },
+    /// The CRC-32 stored at the end differs from the one of the bytes before it.
+    ChecksumMismatch {
+        /// The checksum stored in the pack.
+        stored: u32,
+        /// The checksum of the bytes.
+        computed: u32,
+    },
+    /// Bytes follow the last template.
+    TrailingBytes {
+        /// Where they start.
+        offset: usize,
+    },
+    /// The pack declares no joints.
+    NoJoints,
+    /// A joint name or template label is not UTF-8.
+    BadUtf8 {
+        /// Where the text starts.
+        offset: usize,
+    },
+    /// A joint kind tag other than 0 (angle) or 1 (linear).
+    BadKind {
+        /// Where the tag is.
+        offset: usize,
+        /// The tag.
+        tag: u8,
+    },
+    /// A float is NaN or infinite.
+    NonFinite {
+        /// Where the float is.
+        offset: usize,
+    },
+    /// A weight, time scale, tolerance or threshold is negative.
+    Negative {
+        /// Where the value is.
+        offset: usize,
+    },
+    /// The frame rate is not positive.
+    BadFrameRate {
+        /// Where the value is.
+        offset: usize,
+    },
+    /// A joint of a template has no key point.
+    NoKeyPoints {
+        /// Where its count is.
+        offset: usize,
+    },
+    /// A key point's time is outside [0, 1] or before the previous key point's.
+    BadTime {
+        /// Where the key point starts.
+        offset: usize,
+    },
+    /// A mass is negative, or a joint's masses do not sum to 1 within 1e-3.
+    BadMass {
+        /// Where the key point (or, for the sum, the joint's count) is.
+        offset: usize,
+    },
+    /// More templates than the caller's capacity, or more key points than its buffer holds.
+    CapacityExceeded {
+        /// What ran out.
+        what: Capacity,
+        /// The capacity that was exceeded.
+        capacity: usize,
+    },
+    /// A joint index past the pack's joints.
+    NoSuchJoint {
+        /// The index asked for.
+        joint: usize,
+    },
+}
+
+impl fmt::Display for PackError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PackError::Truncated { offset } => write!(f, "truncated: item at byte {offset} does not fit"),
+            PackError::BadMagic => f.write_str("not a template pack (magic is not MMPK)"),
+            PackError::UnsupportedVersion { version } => {
+                write!(f, "unsupported pack version {version} (this build reads 1)")
+            }
+            PackError::BadFlags { flags } => write!(f, "unknown flags {flags:#06x}"),
+            PackError::ChecksumMismatch { stored, computed } => write!(
+                f,
+                "checksum mismatch: stored {stored:#010x}, computed {computed:#010x} (corrupt or truncated)"
+            ),
+            PackError::TrailingBytes { offset } => write!(f, "trailing bytes at byte {offset}"),
+            PackError::NoJoints => f.write_str("pack has no joints"),
+            PackError::BadUtf8 { offset } => write!(f, "text at byte {offset} is not utf-8"),
+            PackError::BadKind { offset, tag } => {
+                write!(f, "unknown joint kind {tag} at byte {offset}")
+            }
+            PackError::NonFinite { offset } => write!(f, "non-finite number at byte {offset}"),
+            PackError::Negative { offset } => write!(f, "negative value at byte {offset}"),
+            PackError::BadFrameRate { offset } => {
+                write!(f, "frame rate at byte {offset} is not positive")
+            }
+            PackError::NoKeyPoints { offset } => write!(f, "joint without key points at byte {offset}"),
+            PackError::BadTime { offset } => {
+                write!(f, "key point time outside [0, 1] or decreasing at byte {offset}")
+            }
+            PackError::BadMass { offset } => {
+                write!(f, "negative mass or masses not summing to 1 at byte {offset}")
+            }
+            PackError::CapacityExceeded { what, capacity } => {
+                write!(f, "capacity exceeded: more than {capacity} {what}")
+            }
+            PackError::NoSuchJoint { joint } => write!(f, "no joint {joint} in the pack"),
+        }
+    }
+}
+
+impl core::error::Error for PackError {}
+
+/// Errors of writing a template pack ([`crate::pack::PackParts::emit`]): the parts do not fit the
+/// format, or the output buffer is too small.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum EmitError {
+    /// The output buffer is shorter than [`crate::pack::PackParts::buffer_len`].
+    BufferTooSmall {
+        /// The bytes the pack needs.
+        needed: usize,
+    },
+    /// A joint name is longer than 255 bytes.
+    NameTooLong {
+        /// The joint.
+        joint: usize,
+    },
+    /// A template label is longer than 255 bytes.
+    LabelTooLong {
+        /// The template.
+        template: usize,
+    },
+    /// More joints, templates, key points or SPRING frames than the format's u16 counts hold.
+    TooMany {
+        /// What.
+        what: Capacity,
+        /// The format's limit.
+        capacity: usize,
+    },
+    /// A template's per-joint features are not one slice per joint, or its SPRING samples are not
+    /// a whole number of frames of the pack's joints.
+    Shape {
+        /// The template.
+        template: usize,
+    },
+    /// The emitted bytes break a rule of the format (a NaN, a negative weight, masses not summing
+    /// to 1, ...): reading them back fails with this error.
+    Invalid(PackError),
+}
+
+impl fmt::Display for EmitError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            EmitError::BufferTooSmall { needed } => {
+                write!(f, "output buffer too small: {needed} bytes needed")
+            }
+            EmitError::NameTooLong { joint } => {
+                write!(f, "name of joint {joint} is longer than 255 bytes")
+            }
+            EmitError::LabelTooLong { template } => {
+                write!(f, "label of template {template} is longer than 255 bytes")
+            }
+            EmitError::TooMany { what, capacity } => {
+                write!(f, "more than {capacity} {what} in one pack")
+            }
+            EmitError::Shape { template } => write!(
+                f,
+                "template {template}: features or spring samples do not match the joints"
+            ),
+            EmitError::Invalid(e) => write!(f, "invalid pack: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for EmitError {}

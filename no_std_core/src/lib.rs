@@ -25,6 +25,8 @@
 //! - [`simplify`]: batch Douglas-Peucker into key points with masses.
 //! - [`emd`]: the paper's ground distance (eq. 3) and an exact transportation simplex.
 //! - [`distance`]: the motion distance (eq. 1), lower bounds and early abandoning.
+//! - [`dtw`]: the DTW baseline over whole frames: Sakoe-Chiba band, early abandoning, LB_Keogh.
+//! - [`scaling`]: the Uniform Scaling baseline (Keogh et al., VLDB 2004) and its lower bound.
 //! - [`error`]: the error enums.
 //!
 //! ## Out of scope
@@ -36,12 +38,17 @@
 #![deny(missing_docs)]
 
 pub mod distance;
+pub mod dtw;
 pub mod emd;
 pub mod error;
+pub mod incremental;
+pub mod matcher;
 pub mod motion;
+pub mod scaling;
 pub mod simplify;
 
 pub use distance::{Distance, JointMetric};
+pub use dtw::{Envelope, FrameMetric};
 pub use emd::{EmdSolver, Ground};
-pub use error::{DistanceError, EmdError, SimplifyError};
+pub use error::{DistanceError, DtwError, EmdError, SimplifyError};
 pub use motion::{Feature, Instant, JointKind, Sample};

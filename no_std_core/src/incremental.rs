@@ -1,0 +1,329 @@
+//! Incremental Douglas-Peucker over a live stream: epsilon-bounded key points of one joint's
+//! curve, kept as frames arrive, and the features of any recent window.
+//!
+//! The simplifier is the "opening window" form of Douglas-Peucker's tolerance test: the curve
+//! since the last key point is an open segment; each new sample is accepted if every sample of the
+//! open segment lies within epsilon of the chord from the last key point to the new sample, with
+//! the deviation measured at the same time exactly as in batch DP ([`crate::simplify`]).
+//! Otherwise the previous sample becomes a key point and the open segment restarts from it. So
+//! at any moment every sample lies within epsilon of the polyline through the key points and the
+//! current sample, which is the guarantee batch DP gives; the key points themselves may differ
+//! from those batch DP would pick on the same window.
+//!
+//! Work per frame is O(open segment) and the open segment is capped at [`MAX_OPEN`] samples (a
+//! key point is forced when it is full), so the cost of a frame is bounded independently of the
+//! window's length: no re-scan of the window ever happens.
+//!
+//! [`Incremental::window`] gives the features of the window `[start, now]`: the key points inside
+//! it plus the polyline's interpolated value at `start` and the current sample at `now`, with `t`
+//! renormalised to the window and masses by the rule of batch DP ([`assign_masses`]).
+//!
+//! Storage: `P` key points (a ring; key points older than every window are overwritten) and
+//! [`MAX_OPEN`] open samples. A window that reaches back past an overwritten key point is
+//! [`StreamError::CapacityExceeded`], never a silently shortened window. No allocation, no panics.
+
+use crate::error::{Capacity, StreamError};
+use crate::motion::{Feature, Sample};
+use crate::simplify::assign_masses;
+
+/// Most samples in the open segment before a key point is forced: bounds the work per frame.
+pub const MAX_OPEN: usize = 64;
+
+/// A key point: its frame number (counted from the stream's first frame) and sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct KeyPoint {
+    /// Frame number.
+    pub frame: u64,
+    /// The sample.
+    pub p: Sample,
+}
+
+/// The incremental simplifier of one joint, with room for `P` key points.
+#[derive(Debug, Clone)]
+pub struct Incremental<const P: usize> {
+    keys: [KeyPoint; P],
+    /// Index of the oldest key point in `keys`, and how many are stored.
+    head: usize,
+    len: usize,
+    /// Whether a key point was ever overwritten (windows before the oldest key are then lost).
+    overwritten: bool,
+    /// Samples of frames `last_key + 1 ..= current`.
+    open: [Sample; MAX_OPEN],
+    open_len: usize,
+    /// The current (newest) frame number, once a sample has arrived.
+    current: Option<u64>,
+}
+
+impl<const P: usize> Default for Incremental<P> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const P: usize> Incremental<P> {
+    const VALID: () = assert!(
+        P >= 2,
+        "an incremental simplifier needs room for 2 key points"
+    );
+
+    /// An empty simplifier.
+    pub const fn new() -> Self {
+        #[allow(clippy::let_unit_value)]
+        let () = Self::VALID;
+        Incremental {
+            keys: [KeyPoint {
+                frame: 0,
+                p: [0.0; 3],
+            }; P],
+            head: 0,
+            len: 0,
+            overwritten: false,
+            open: [[0.0; 3]; MAX_OPEN],
+            open_len: 0,
+            current: None,
+        }
+    }
+
+    /// Forget everything (a new stream).
+    pub fn reset(&mut self) {
+        *self = Self::new();
+    }
+
+    /// The key points stored, oldest first.
+    pub fn keys(&self) -> impl Iterator<Item = &KeyPoint> + '_ {
+        (0..self.len).map(move |k| &self.keys[(self.head + k) % P])
+    }
+
+    /// The newest sample and its frame number.
+    pub fn current(&self) -> Option<KeyPoint> {
+        let frame = self.current?;
+        let p = if self.open_len > 0 {
+            self.open[self.open_len - 1]
+        } else {
+            self.key(self.len - 1).p
+        };
+        Some(KeyPoint { frame, p })
+    }
+
+    fn key(&self, k: usize) -> KeyPoint {
+        self.keys[(self.head + k) % P]
+    }
+
+    fn push_key(&mut self, kp: KeyPoint) {
+        if self.len == P {
+            // Overwrite the oldest: windows reaching back past it are no longer exact.
+            self.overwritten = true;
+            self.head = (self.head + 1) % P;
+            self.len -= 1;
+        }
+        self.keys[(self.head + self.len) % P] = kp;
+        self.len += 1;
+    }
+
+    /// Add the sample of frame `frame` (frame numbers must increase by one per call; a gap is
+    /// treated as consecutive). `eps2` is the squared tolerance. The caller has checked that the
+    /// sample is finite.
+    pub fn push(&mut self, frame: u64, p: Sample, eps2: f32) {
+        self.current = Some(frame);
+        if self.len == 0 {
+            self.push_key(KeyPoint { frame, p });
+            return;
+        }
+        if self.open_len == MAX_OPEN || !self.chord_holds(p, eps2) {
+            // The previous sample ends the segment.
+            let prev = KeyPoint {
+                frame: frame - 1,
+                p: self.open[self.open_len - 1],
+            };
+            self.push_key(prev);
+            self.open[0] = p;
+            self.open_len = 1;
+        } else {
+            self.open[self.open_len] = p;
+            self.open_len += 1;
+        }
+    }
+
+    /// Whether every open sample lies within epsilon of the chord from the last key point to `p`
+    /// (which would be the next sample), at the same time.
+    fn chord_holds(&self, p: Sample, eps2: f32) -> bool {
+        let a = self.key(self.len - 1).p;
+        // The chord spans open_len + 1 frames; open sample i sits i + 1 frames after the key.
+        let span = (self.open_len + 1) as f32;
+        let d = [
+            (p[0] - a[0]) / span,
+            (p[1] - a[1]) / span,
+            (p[2] - a[2]) / span,
+        ];
+        self.open[..self.open_len].iter().enumerate().all(|(i, s)| {
+            let k = (i + 1) as f32;
+            let e0 = s[0] - (a[0] + d[0] * k);
+            let e1 = s[1] - (a[1] + d[1] * k);
+            let e2 = s[2] - (a[2] + d[2] * k);
+            e0 * e0 + e1 * e1 + e2 * e2 <= eps2
+        })
+    }
+
+    /// The value of the simplified curve (key points, then the current sample) at `frame`.
+    fn value_at(&self, frame: u64) -> Option<Sample> {
+        let cur = self.current()?;
+        // The vertex list: stored key points, then the current sample if it is not a key.
+        let vertices = self.len + usize::from(cur.frame != self.key(self.len - 1).frame);
+        let vertex = |k: usize| if k < self.len { self.key(k) } else { cur };
+        // The last vertex at or before `frame`.
+        let mut lo = None;
+        for k in (0..vertices).rev() {
+            if vertex(k).frame <= frame {
+                lo = Some(k);
+                break;
+            }
+        }
+        let lo = lo?;
+        let a = vertex(lo);
+        if a.frame == frame || lo + 1 == vertices {
+            return Some(a.p);
+        }
+        let b = vertex(lo + 1);
+        let s = (frame - a.frame) as f32 / (b.frame - a.frame) as f32;
+        Some([
+            a.p[0] + (b.p[0] - a.p[0]) * s,
+            a.p[1] + (b.p[1] - a.p[1]) * s,
+            a.p[2] + (b.p[2] - a.p[2]) * s,
+        ])
+    }
+
+    /// The features of the window `[start, now]` (frame numbers, `now` the current frame) into
+    /// `out`: the polyline's value at `start`, the key points strictly inside, and the current
+    /// sample, `t` renormalised to [0, 1] over the window and masses summing to 1. Returns how
+    /// many.
+    ///
+    /// # Errors
+    /// [`StreamError::NotEnoughFrames`] when the stream has no frame at `start` yet or the window
+    /// is shorter than 2 frames; [`StreamError::CapacityExceeded`] when `out` is too small or a
+    /// key point the window needs was overwritten.
+    pub fn window(&self, start: u64, out: &mut [Feature]) -> Result<usize, StreamError> {
+        let cur = self.current().ok_or(StreamError::NotEnoughFrames)?;
+        let first = self.key(0).frame;
+        if start < first && self.overwritten {
+            // The polyline before the oldest stored key point is gone.
+            return Err(StreamError::CapacityExceeded {
+                what: Capacity::KeyPoints,
+                capacity: P,
+            });
+        }
+        if start < first || start >= cur.frame {
+            return Err(StreamError::NotEnoughFrames);
+        }
+        let span = (cur.frame - start) as f32;
+        let cap = out.len();
+        let mut n = 0;
+        let mut put = |frame: u64, p: Sample| -> Result<(), StreamError> {
+            let slot = out.get_mut(n).ok_or(StreamError::CapacityExceeded {
+                what: Capacity::KeyPoints,
+                capacity: cap,
+            })?;
+            *slot = Feature::new(p, (frame - start) as f32 / span, 0.0);
+            n += 1;
+            Ok(())
+        };
+        put(
+            start,
+            self.value_at(start).ok_or(StreamError::NotEnoughFrames)?,
+        )?;
+        for kp in self.keys() {
+            if kp.frame > start && kp.frame < cur.frame {
+                put(kp.frame, kp.p)?;
+            }
+        }
+        put(cur.frame, cur.p)?;
+        assign_masses(&mut out[..n]);
+        Ok(n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dev(p: Sample, a: Sample, b: Sample, s: f32) -> f32 {
+        let mut d = 0.0;
+        for c in 0..3 {
+            let e = p[c] - (a[c] + (b[c] - a[c]) * s);
+            d += e * e;
+        }
+        libm::sqrtf(d)
+    }
+
+    #[test]
+    fn every_sample_within_epsilon_of_the_window_curve() {
+        let eps = 2.0f32;
+        let mut inc = Incremental::<256>::new();
+        let series: std::vec::Vec<Sample> = (0..400)
+            .map(|i| {
+                let t = i as f32 * 0.05;
+                [
+                    10.0 * libm::sinf(t),
+                    5.0 * libm::cosf(2.3 * t),
+                    (i % 37) as f32 * 0.1,
+                ]
+            })
+            .collect();
+        let mut out = [Feature::default(); 256];
+        for (i, &s) in series.iter().enumerate() {
+            inc.push(i as u64, s, eps * eps);
+            if i < 60 {
+                continue;
+            }
+            let start = (i - 60) as u64;
+            let n = inc.window(start, &mut out).unwrap();
+            let f = &out[..n];
+            assert_eq!(f[0].t, 0.0);
+            assert_eq!(f[n - 1].t, 1.0);
+            let total: f32 = f.iter().map(|f| f.m).sum();
+            assert!((total - 1.0).abs() < 1e-5);
+            // Every sample of the window lies within eps of the piecewise-linear features.
+            for (k, s) in series[start as usize..=i].iter().enumerate() {
+                let t = k as f32 / 60.0;
+                let seg = f.windows(2).find(|w| w[0].t <= t && t <= w[1].t).unwrap();
+                let u = if seg[1].t > seg[0].t {
+                    (t - seg[0].t) / (seg[1].t - seg[0].t)
+                } else {
+                    0.0
+                };
+                assert!(
+                    dev(*s, seg[0].p, seg[1].p, u) <= eps * 1.001 + 1e-4,
+                    "frame {i} sample {k}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn overwritten_key_points_are_an_error() {
+        let mut inc = Incremental::<4>::new();
+        for i in 0..50u64 {
+            // A zig-zag: every sample is a key point.
+            inc.push(i, [if i % 2 == 0 { 0.0 } else { 100.0 }, 0.0, 0.0], 1.0);
+        }
+        let mut out = [Feature::default(); 8];
+        assert!(inc.window(47, &mut out).is_ok());
+        assert_eq!(
+            inc.window(40, &mut out),
+            Err(StreamError::CapacityExceeded {
+                what: Capacity::KeyPoints,
+                capacity: 4
+            })
+        );
+        assert_eq!(inc.window(49, &mut out), Err(StreamError::NotEnoughFrames));
+    }
+
+    #[test]
+    fn straight_line_keeps_only_forced_keys() {
+        let mut inc = Incremental::<8>::new();
+        for i in 0..(MAX_OPEN as u64 + 10) {
+            inc.push(i, [i as f32, 0.0, 0.0], 0.01);
+        }
+        // The first sample, and one forced key when the open segment filled up.
+        assert_eq!(inc.keys().count(), 2);
+    }
+}

@@ -1,0 +1,679 @@
+//! The streaming matcher: feed it frames, it fires an event the moment the recent motion matches
+//! one of a few preloaded templates (DESIGN.md, "Streaming, in the core").
+//!
+//! Per joint an [`Incremental`] simplifier keeps epsilon-bounded key points as frames arrive.
+//! Every `hop` frames, for each template k (duration T_k frames) and each time scale s of a small
+//! set (default 0.8, 1, 1.25), the features of the window `[now - s (T_k - 1), now]` are compared
+//! with the template's by the motion distance (paper eq. 1) with the template's threshold as the
+//! abandoning bound, so the centroid lower bounds skip templates that cannot match and the joint
+//! sum abandons early. The smallest distance over the scales is the template's distance curve; an
+//! event fires at a local minimum of that curve below the threshold (one evaluation after the
+//! minimum: the decision needs the next value), then a refractory period holds the template quiet.
+//!
+//! [`FeatureMode::Batch`] computes the window features by batch Douglas-Peucker over the raw
+//! samples of the window instead (a ring of `R` frames must be configured): it exists to check
+//! that incremental features give the same events.
+//!
+//! # Cost of a frame
+//!
+//! Ingesting a frame is O(J · [`MAX_OPEN`](crate::incremental::MAX_OPEN)) at worst (the open
+//! segment check), O(J) typically. Every `hop`-th frame adds an evaluation: for each template not
+//! in its refractory period and each scale, O(J · P) to build the window features, the centroid
+//! bounds, and at most J EMDs of at most P points each; templates whose bounds exceed their
+//! threshold cost no EMD at all.
+//!
+//! # Memory and panics
+//!
+//! All storage is inside the matcher, sized by its const parameters: `J` joints, `W` frames of
+//! timestamps (the longest window), `P` points per joint in a window or template, `K` templates,
+//! and `R` frames of raw samples for batch mode (0 for none). Templates are read through the
+//! [`Templates`] trait (a zero-copy pack in flash, say) and decoded into a scratch buffer one at a
+//! time. Nothing allocates; no input panics: a bad frame is an error and is ignored.
+
+use crate::distance::{motion_distance, Distance};
+use crate::emd::{EmdSolver, Ground};
+use crate::error::{Capacity, StreamError};
+use crate::incremental::Incremental;
+use crate::motion::{AngleUnwrapper, Feature, Instant, JointKind, Sample};
+use crate::simplify::simplify;
+
+/// A set of templates and the joint layout they share, as the matcher reads them.
+pub trait Templates {
+    /// Joints per frame.
+    fn joints(&self) -> usize;
+    /// How joint `j`'s channels are compared.
+    fn kind(&self, j: usize) -> JointKind;
+    /// The weight `W_j` of joint `j` (eq. 1).
+    fn weight(&self, j: usize) -> f32;
+    /// The time scale lambda of the ground distance (eq. 3).
+    fn lambda(&self) -> f32;
+    /// The Douglas-Peucker tolerance the templates were simplified with.
+    fn epsilon(&self) -> f32;
+    /// How many templates.
+    fn count(&self) -> usize;
+    /// Template `k`'s label.
+    fn label(&self, k: usize) -> &str;
+    /// Template `k`'s threshold: an event needs a distance below it.
+    fn threshold(&self, k: usize) -> f32;
+    /// Template `k`'s duration in frames of the stream's rate.
+    fn frames(&self, k: usize) -> u32;
+    /// Template `k`'s features of joint `j`, decoded into `out`; returns how many.
+    ///
+    /// # Errors
+    /// [`StreamError::CapacityExceeded`] when `out` is too small, or another error of the source.
+    fn features(&self, k: usize, j: usize, out: &mut [Feature]) -> Result<usize, StreamError>;
+}
+
+/// How window features are computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FeatureMode {
+    /// From the incremental simplifiers (the normal mode).
+    #[default]
+    Incremental,
+    /// By batch Douglas-Peucker over the window's raw samples (needs `R` ≥ the longest window).
+    Batch,
+}
+
+/// Most time scales a matcher evaluates.
+pub const MAX_SCALES: usize = 4;
+
+/// The matcher's settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MatcherConfig {
+    /// Evaluate every `hop` frames (at least 1).
+    pub hop: u32,
+    /// Time scales of the template durations; the first `scale_count` are used.
+    pub scales: [f32; MAX_SCALES],
+    /// How many scales.
+    pub scale_count: usize,
+    /// Frames a template stays quiet after an event; `None`: half its duration.
+    pub refractory: Option<u32>,
+    /// How window features are computed.
+    pub mode: FeatureMode,
+}
+
+impl Default for MatcherConfig {
+    /// Hop 1, scales 0.8, 1 and 1.25 (DESIGN.md), refractory half a template, incremental.
+    fn default() -> Self {
+        MatcherConfig {
+            hop: 1,
+            scales: [0.8, 1.0, 1.25, 0.0],
+            scale_count: 3,
+            refractory: None,
+            mode: FeatureMode::Incremental,
+        }
+    }
+}
+
+/// A match: a template's distance curve had a local minimum below its threshold.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event<'t> {
+    /// The template's index in its set.
+    pub template: usize,
+    /// The template's label.
+    pub label: &'t str,
+    /// The motion distance at the minimum.
+    pub distance: f32,
+    /// `distance / threshold` (below 1).
+    pub ratio: f32,
+    /// The time scale of the best window.
+    pub scale: f32,
+    /// Time of the window's first frame.
+    pub window_start: Instant,
+    /// Time of the window's last frame.
+    pub window_end: Instant,
+    /// Time of the frame that decided the event (one evaluation after the minimum).
+    pub decided_at: Instant,
+}
+
+/// Counters since the matcher was made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct MatcherStats {
+    /// Frames ingested.
+    pub frames: u64,
+    /// Template × scale windows evaluated.
+    pub windows: u64,
+    /// Windows abandoned by the bounds before every joint's EMD was computed.
+    pub abandoned: u64,
+    /// Events fired.
+    pub events: u64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Track {
+    /// Distance at the last two evaluations (+inf: above the threshold or not computed).
+    d1: f32,
+    d2: f32,
+    /// The window of `d1`: start frame, end frame, scale.
+    win1: (u64, u64, f32),
+    quiet_until: u64,
+}
+
+const IDLE: Track = Track {
+    d1: f32::INFINITY,
+    d2: f32::INFINITY,
+    win1: (0, 0, 1.0),
+    quiet_until: 0,
+};
+
+/// The streaming matcher. See the [module docs](self) for its parameters and costs.
+pub struct Matcher<
+    't,
+    T: Templates,
+    const J: usize,
+    const W: usize,
+    const P: usize,
+    const K: usize,
+    const R: usize = 0,
+> {
+    templates: &'t T,
+    cfg: MatcherConfig,
+    joints: usize,
+    weights: [f32; J],
+    grounds: [Ground; J],
+    eps2: f32,
+    unwrap: [[AngleUnwrapper; 3]; J],
+    simp: [Incremental<P>; J],
+    /// Timestamps of the last `W` frames, by frame number modulo `W`.
+    times: [Instant; W],
+    /// Raw (unwrapped) samples of the last `R` frames, for batch mode.
+    raw: [[Sample; J]; R],
+    /// Number of the next frame.
+    next: u64,
+    tracks: [Track; K],
+    solver: EmdSolver<P>,
+    win: [[Feature; P]; J],
+    win_len: [usize; J],
+    tpl: [[Feature; P]; J],
+    tpl_len: [usize; J],
+    batch: [Sample; R],
+    stats: MatcherStats,
+}
+
+impl<
+        't,
+        T: Templates,
+        const J: usize,
+        const W: usize,
+        const P: usize,
+        const K: usize,
+        const R: usize,
+    > Matcher<'t, T, J, W, P, K, R>
+{
+    const VALID: () = assert!(
+        J >= 1 && W >= 2 && P >= 2 && K >= 1,
+        "matcher capacities too small"
+    );
+
+    /// A matcher over `templates` with `cfg`.
+    ///
+    /// # Errors
+    /// [`StreamError::CapacityExceeded`] when the templates need more joints, templates, window
+    /// frames (the longest template at the largest scale) or key points than the capacities;
+    /// [`StreamError::BadConfig`] for a zero hop, no or bad scales, a template under 2 frames,
+    /// a non-finite threshold, weight, lambda or epsilon, or batch mode without a large enough
+    /// raw ring.
+    pub fn new(templates: &'t T, cfg: MatcherConfig) -> Result<Self, StreamError> {
+        #[allow(clippy::let_unit_value)]
+        let () = Self::VALID;
+        let joints = templates.joints();
+        let count = templates.count();
+        if joints == 0 || joints > J {
+            return Err(StreamError::CapacityExceeded {
+                what: Capacity::Joints,
+                capacity: J,
+            });
+        }
+        if count > K {
+            return Err(StreamError::CapacityExceeded {
+                what: Capacity::Templates,
+                capacity: K,
+            });
+        }
+        let scales = cfg
+            .scales
+            .get(..cfg.scale_count)
+            .ok_or(StreamError::BadConfig)?;
+        if cfg.hop == 0
+            || scales.is_empty()
+            || scales
+                .iter()
+                .any(|s| !(s.is_finite() && *s > 0.0 && *s <= 4.0))
+        {
+            return Err(StreamError::BadConfig);
+        }
+        let (lambda, eps) = (templates.lambda(), templates.epsilon());
+        if !(lambda.is_finite() && lambda >= 0.0 && eps.is_finite() && eps >= 0.0) {
+            return Err(StreamError::BadConfig);
+        }
+        let mut m = Matcher {
+            templates,
+            cfg,
+            joints,
+            weights: [0.0; J],
+            grounds: [Ground {
+                lambda,
+                kind: JointKind::Angle,
+            }; J],
+            eps2: eps * eps,
+            unwrap: [[AngleUnwrapper::new(); 3]; J],
+            simp: core::array::from_fn(|_| Incremental::new()),
+            times: [Instant::ZERO; W],
+            raw: [[[0.0; 3]; J]; R],
+            next: 0,
+            tracks: [IDLE; K],
+            solver: EmdSolver::new(),
+            win: [[Feature::default(); P]; J],
+            win_len: [0; J],
+            tpl: [[Feature::default(); P]; J],
+            tpl_len: [0; J],
+            batch: [[0.0; 3]; R],
+            stats: MatcherStats::default(),
+        };
+        for j in 0..joints {
+            let w = templates.weight(j);
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(StreamError::BadConfig);
+            }
+            m.weights[j] = w;
+            m.grounds[j].kind = templates.kind(j);
+        }
+        let max_scale = scales.iter().fold(0.0f32, |a, &s| a.max(s));
+        for k in 0..count {
+            let frames = templates.frames(k);
+            let th = templates.threshold(k);
+            if frames < 2 || !th.is_finite() {
+                return Err(StreamError::BadConfig);
+            }
+            let longest = window_frames(frames, max_scale);
+            if longest > W as u64 {
+                return Err(StreamError::CapacityExceeded {
+                    what: Capacity::Frames,
+                    capacity: W,
+                });
+            }
+            if cfg.mode == FeatureMode::Batch && longest > R as u64 {
+                return Err(StreamError::BadConfig);
+            }
+            m.load_template(k)?;
+        }
+        Ok(m)
+    }
+
+    /// Counters since the matcher was made.
+    pub fn stats(&self) -> MatcherStats {
+        self.stats
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &MatcherConfig {
+        &self.cfg
+    }
+
+    /// Decode template `k` into the template scratch.
+    fn load_template(&mut self, k: usize) -> Result<(), StreamError> {
+        for j in 0..self.joints {
+            self.tpl_len[j] = self.templates.features(k, j, &mut self.tpl[j])?;
+        }
+        Ok(())
+    }
+
+    /// Feed one frame: its capture time and one sample per joint (angles raw, in degrees: the
+    /// matcher unwraps them). Returns the events this frame decided.
+    ///
+    /// # Errors
+    /// [`StreamError::JointCountMismatch`], [`StreamError::NonFinite`] and
+    /// [`StreamError::TimeWentBack`] reject the frame (the state is unchanged: skip it and go
+    /// on); errors of an evaluation ([`StreamError::CapacityExceeded`] when a window needs more
+    /// key points than `P`, [`StreamError::Distance`]) come after the frame was taken in.
+    pub fn feed(
+        &mut self,
+        time: Instant,
+        joints: &[Sample],
+    ) -> Result<heapless::Vec<Event<'t>, K>, StreamError> {
+        if joints.len() != self.joints {
+            return Err(StreamError::JointCountMismatch {
+                expected: self.joints,
+                found: joints.len(),
+            });
+        }
+        if let Some(joint) = joints.iter().position(|s| !s.iter().all(|v| v.is_finite())) {
+            return Err(StreamError::NonFinite { joint });
+        }
+        if self.next > 0 && time < self.times[((self.next - 1) % W as u64) as usize] {
+            return Err(StreamError::TimeWentBack);
+        }
+        let frame = self.next;
+        self.next += 1;
+        self.stats.frames += 1;
+        self.times[(frame % W as u64) as usize] = time;
+        for (j, s) in joints.iter().enumerate() {
+            let mut p = *s;
+            if self.grounds[j].kind == JointKind::Angle {
+                for (v, u) in p.iter_mut().zip(&mut self.unwrap[j]) {
+                    *v = u.next(*v);
+                }
+            }
+            self.simp[j].push(frame, p, self.eps2);
+            if R > 0 {
+                self.raw[(frame % R as u64) as usize][j] = p;
+            }
+        }
+        let mut events = heapless::Vec::new();
+        if frame % u64::from(self.cfg.hop) != 0 {
+            return Ok(events);
+        }
+        for k in 0..self.templates.count() {
+            if let Some(e) = self.evaluate(k, frame, time)? {
+                // At most one event per template per frame, and at most K templates.
+                let _ = events.push(e);
+            }
+        }
+        Ok(events)
+    }
+
+    /// Evaluate template `k` at `frame`; an event if its curve just had a minimum.
+    fn evaluate(
+        &mut self,
+        k: usize,
+        frame: u64,
+        time: Instant,
+    ) -> Result<Option<Event<'t>>, StreamError> {
+        if frame < self.tracks[k].quiet_until {
+            self.tracks[k] = Track {
+                quiet_until: self.tracks[k].quiet_until,
+                ..IDLE
+            };
+            return Ok(None);
+        }
+        let templates = self.templates;
+        let threshold = templates.threshold(k);
+        let frames = templates.frames(k);
+        self.load_template(k)?;
+        let mut best = f32::INFINITY;
+        let mut best_win = (0, 0, 1.0);
+        for si in 0..self.cfg.scale_count {
+            let s = self.cfg.scales[si];
+            let len = window_frames(frames, s);
+            if len > frame + 1 {
+                continue;
+            }
+            let start = frame + 1 - len;
+            self.window_features(start, frame)?;
+            self.stats.windows += 1;
+            let win: [&[Feature]; J] = core::array::from_fn(|j| &self.win[j][..self.win_len[j]]);
+            let tpl: [&[Feature]; J] = core::array::from_fn(|j| &self.tpl[j][..self.tpl_len[j]]);
+            let n = self.joints;
+            let bound = threshold.min(best);
+            match motion_distance(
+                &mut self.solver,
+                &win[..n],
+                &tpl[..n],
+                &self.weights[..n],
+                &self.grounds[..n],
+                bound,
+            )
+            .map_err(StreamError::Distance)?
+            {
+                Distance::Exact(d) if d < best => {
+                    best = d;
+                    best_win = (start, frame, s);
+                }
+                Distance::Exact(_) => {}
+                Distance::Abandoned { .. } => self.stats.abandoned += 1,
+            }
+        }
+        let d0 = if best < threshold {
+            best
+        } else {
+            f32::INFINITY
+        };
+        let t = self.tracks[k];
+        if t.d1 < threshold && t.d1 <= t.d2 && t.d1 < d0 {
+            let refractory = self.cfg.refractory.unwrap_or(frames / 2);
+            self.tracks[k] = Track {
+                quiet_until: frame + u64::from(refractory) + 1,
+                ..IDLE
+            };
+            self.stats.events += 1;
+            let (ws, we, scale) = t.win1;
+            return Ok(Some(Event {
+                template: k,
+                label: templates.label(k),
+                distance: t.d1,
+                ratio: if threshold > 0.0 {
+                    t.d1 / threshold
+                } else {
+                    0.0
+                },
+                scale,
+                window_start: self.times[(ws % W as u64) as usize],
+                window_end: self.times[(we % W as u64) as usize],
+                decided_at: time,
+            }));
+        }
+        self.tracks[k] = Track {
+            d1: d0,
+            d2: t.d1,
+            win1: best_win,
+            quiet_until: t.quiet_until,
+        };
+        Ok(None)
+    }
+
+    /// Window features of every joint for `[start, now]` into the window scratch.
+    fn window_features(&mut self, start: u64, now: u64) -> Result<(), StreamError> {
+        for j in 0..self.joints {
+            self.win_len[j] = match self.cfg.mode {
+                FeatureMode::Incremental => self.simp[j].window(start, &mut self.win[j])?,
+                FeatureMode::Batch => {
+                    let len = (now - start + 1) as usize;
+                    for (i, f) in (start..=now).enumerate() {
+                        self.batch[i] = self.raw[(f % R as u64) as usize][j];
+                    }
+                    let eps = libm::sqrtf(self.eps2);
+                    simplify(&self.batch[..len], eps, &mut self.win[j]).map_err(|_| {
+                        StreamError::CapacityExceeded {
+                            what: Capacity::KeyPoints,
+                            capacity: P,
+                        }
+                    })?
+                }
+            };
+        }
+        Ok(())
+    }
+}
+
+/// Frames of the window for a template of `frames` frames at scale `s`: `round(s (frames - 1)) + 1`,
+/// at least 2.
+pub fn window_frames(frames: u32, s: f32) -> u64 {
+    let span = libm::roundf(s * (frames.saturating_sub(1)) as f32).max(1.0);
+    span as u64 + 1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::vec::Vec;
+
+    /// Templates cut from a synthetic stream, held in memory.
+    struct Owned {
+        kinds: Vec<JointKind>,
+        labels: Vec<&'static str>,
+        thresholds: Vec<f32>,
+        frames: Vec<u32>,
+        features: Vec<Vec<Vec<Feature>>>,
+    }
+
+    impl Templates for Owned {
+        fn joints(&self) -> usize {
+            self.kinds.len()
+        }
+        fn kind(&self, j: usize) -> JointKind {
+            self.kinds[j]
+        }
+        fn weight(&self, _: usize) -> f32 {
+            1.0
+        }
+        fn lambda(&self) -> f32 {
+            128.0
+        }
+        fn epsilon(&self) -> f32 {
+            2.0
+        }
+        fn count(&self) -> usize {
+            self.labels.len()
+        }
+        fn label(&self, k: usize) -> &str {
+            self.labels[k]
+        }
+        fn threshold(&self, k: usize) -> f32 {
+            self.thresholds[k]
+        }
+        fn frames(&self, k: usize) -> u32 {
+            self.frames[k]
+        }
+        fn features(&self, k: usize, j: usize, out: &mut [Feature]) -> Result<usize, StreamError> {
+            let f = &self.features[k][j];
+            let cap = out.len();
+            out.get_mut(..f.len())
+                .ok_or(StreamError::CapacityExceeded {
+                    what: Capacity::KeyPoints,
+                    capacity: cap,
+                })?
+                .copy_from_slice(f);
+            Ok(f.len())
+        }
+    }
+
+    /// A gesture: a bump on joint 0 and a wave on joint 1, 40 frames; rest elsewhere.
+    fn gesture(i: usize) -> [Sample; 2] {
+        let t = i as f32 / 39.0;
+        let bump = 60.0 * libm::sinf(core::f32::consts::PI * t);
+        [
+            [bump, 0.0, 0.0],
+            [0.0, 30.0 * libm::sinf(2.0 * core::f32::consts::PI * t), 0.0],
+        ]
+    }
+
+    fn rest() -> [Sample; 2] {
+        [[0.0; 3], [0.0; 3]]
+    }
+
+    fn templates() -> Owned {
+        let frames: Vec<[Sample; 2]> = (0..40).map(gesture).collect();
+        let mut features = Vec::new();
+        for j in 0..2 {
+            let s: Vec<Sample> = frames.iter().map(|f| f[j]).collect();
+            let mut out = [Feature::default(); 64];
+            let n = simplify(&s, 2.0, &mut out).unwrap();
+            features.push(out[..n].to_vec());
+        }
+        Owned {
+            kinds: std::vec![JointKind::Angle, JointKind::Linear],
+            labels: std::vec!["bump"],
+            thresholds: std::vec![25.0],
+            frames: std::vec![40],
+            features: std::vec![features],
+        }
+    }
+
+    fn run(mode: FeatureMode) -> Vec<(u64, f32)> {
+        let t = templates();
+        let cfg = MatcherConfig {
+            mode,
+            hop: 2,
+            ..MatcherConfig::default()
+        };
+        let mut m = Matcher::<'_, Owned, 2, 128, 64, 2, 128>::new(&t, cfg).unwrap();
+        let mut events = Vec::new();
+        // Rest, the gesture at frame 100, rest, the gesture slower (50 frames) at 250, rest.
+        let mut stream: Vec<[Sample; 2]> = (0..100).map(|_| rest()).collect();
+        stream.extend((0..40).map(gesture));
+        stream.extend((0..110).map(|_| rest()));
+        stream.extend((0..50).map(|i| gesture(i * 39 / 49)));
+        stream.extend((0..100).map(|_| rest()));
+        for (i, f) in stream.iter().enumerate() {
+            for e in m.feed(Instant::from_millis(i as i64 * 10), f).unwrap() {
+                assert!(
+                    e.ratio < 1.0 && e.window_start <= e.window_end && e.window_end <= e.decided_at
+                );
+                events.push(((e.window_end.micros() / 10_000) as u64, e.distance));
+            }
+        }
+        events
+    }
+
+    #[test]
+    fn fires_once_per_gesture_at_its_end() {
+        let ev = run(FeatureMode::Incremental);
+        assert_eq!(ev.len(), 2, "{ev:?}");
+        // The gestures end at frames 139 and 299; their last frames are near rest, so the best
+        // window may end a few frames early.
+        assert!((129..=145).contains(&ev[0].0), "{ev:?}");
+        assert!((289..=305).contains(&ev[1].0), "{ev:?}");
+    }
+
+    #[test]
+    fn batch_features_give_the_same_events() {
+        let a = run(FeatureMode::Incremental);
+        let b = run(FeatureMode::Batch);
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.iter().zip(&b) {
+            assert!(x.0.abs_diff(y.0) <= 2, "{a:?} {b:?}");
+        }
+    }
+
+    #[test]
+    fn bad_frames_are_rejected_and_skipped() {
+        let t = templates();
+        let mut m = Matcher::<'_, Owned, 2, 128, 64, 2>::new(&t, MatcherConfig::default()).unwrap();
+        assert_eq!(
+            m.feed(Instant::ZERO, &[[0.0; 3]]).unwrap_err(),
+            StreamError::JointCountMismatch {
+                expected: 2,
+                found: 1
+            }
+        );
+        assert_eq!(
+            m.feed(Instant::ZERO, &[[f32::NAN, 0.0, 0.0], [0.0; 3]])
+                .unwrap_err(),
+            StreamError::NonFinite { joint: 0 }
+        );
+        assert!(m.feed(Instant::from_millis(5), &rest()).is_ok());
+        assert_eq!(
+            m.feed(Instant::ZERO, &rest()).unwrap_err(),
+            StreamError::TimeWentBack
+        );
+        assert_eq!(m.stats().frames, 1);
+    }
+
+    #[test]
+    fn capacities_are_checked() {
+        let t = templates();
+        // 40 frames at scale 1.25 need 50 frames of ring.
+        assert!(matches!(
+            Matcher::<'_, Owned, 2, 32, 64, 2>::new(&t, MatcherConfig::default()),
+            Err(StreamError::CapacityExceeded {
+                what: Capacity::Frames,
+                ..
+            })
+        ));
+        assert!(matches!(
+            Matcher::<'_, Owned, 1, 128, 64, 2>::new(&t, MatcherConfig::default()),
+            Err(StreamError::CapacityExceeded {
+                what: Capacity::Joints,
+                ..
+            })
+        ));
+        let batch = MatcherConfig {
+            mode: FeatureMode::Batch,
+            ..MatcherConfig::default()
+        };
+        assert!(matches!(
+            Matcher::<'_, Owned, 2, 128, 64, 2, 0>::new(&t, batch),
+            Err(StreamError::BadConfig)
+        ));
+    }
+}

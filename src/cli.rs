@@ -40,6 +40,12 @@ pub enum Command {
     Features(crate::commands::features::FeaturesArgs),
     /// Write a motion file's frames as delimited text (`joint.channel` header, time column).
     Convert(crate::commands::convert::ConvertArgs),
+    /// The k nearest clips of a database to a query clip (EMD, DTW or Uniform Scaling).
+    Search(crate::commands::search::SearchArgs),
+    /// The paper's experiments on a manifest: similarity matrices, precision-recall, timings.
+    Eval(crate::commands::eval::EvalArgs),
+    /// 1-NN classification (UCR TSV sets or manifests): accuracy and confusion matrix.
+    Classify(crate::commands::classify::ClassifyArgs),
 }
 
 /// Parse the process's arguments, run, and map the outcome to an exit code.
@@ -65,6 +71,9 @@ pub fn run(cli: Cli) -> Result<u8, Error> {
         Some(Command::Info(a)) => crate::commands::info::run(&a),
         Some(Command::Features(a)) => crate::commands::features::run(&a),
         Some(Command::Convert(a)) => crate::commands::convert::run(&a),
+        Some(Command::Search(a)) => crate::commands::search::run(&a),
+        Some(Command::Eval(a)) => crate::commands::eval::run(&a),
+        Some(Command::Classify(a)) => crate::commands::classify::run(&a),
     }
 }
 

@@ -8,15 +8,21 @@
 //! Modules: [`cli`] (the command line), [`bench`] (benchmark commands that print figures),
 //! [`formats`] (BVH, ASF/AMC and delimited-text readers), [`motion`] (the clip model),
 //! [`weights`] (per-joint weights), [`manifest`] (labelled segments), [`commands`] (`info`,
-//! `features`, `convert`).
+//! `features`, `convert`, `search`, `eval`, `classify`), [`metric`] (EMD, DTW, US and ED behind
+//! one enum), [`retrieval`] (databases, k-NN with pruning), [`eval`] (precision-recall, the
+//! paper's section 4), [`plot`] (PNG figures).
 
 pub mod bench;
 pub mod cli;
 pub mod commands;
 pub mod compare;
+pub mod eval;
 pub mod formats;
 pub mod manifest;
+pub mod metric;
 pub mod motion;
+pub mod plot;
+pub mod retrieval;
 pub mod tour;
 pub mod weights;
 

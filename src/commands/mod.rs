@@ -1,8 +1,12 @@
-//! The motion commands: `info`, `features`, `convert`, and the reading flags they share.
+//! The motion commands: `info`, `features`, `convert`, `search`, `eval`, `classify`, and the
+//! reading flags they share.
 
+pub mod classify;
 pub mod convert;
+pub mod eval;
 pub mod features;
 pub mod info;
+pub mod search;
 
 use std::path::{Path, PathBuf};
 

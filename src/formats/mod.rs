@@ -14,6 +14,7 @@ pub mod asf_amc;
 pub mod bvh;
 pub mod csv;
 pub mod lex;
+pub mod ucr;
 
 use std::borrow::Cow;
 use std::fmt;

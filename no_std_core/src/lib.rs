@@ -27,8 +27,7 @@
 //! - [`distance`]: the motion distance (eq. 1), lower bounds and early abandoning.
 //! - [`dtw`]: the DTW baseline over whole frames: Sakoe-Chiba band, early abandoning, LB_Keogh.
 //! - [`scaling`]: the Uniform Scaling baseline (Keogh et al., VLDB 2004) and its lower bound.
-//! - [`dtw`]: the DTW baseline over whole frames: Sakoe-Chiba band, early abandoning, LB_Keogh.
-//! - [`scaling`]: the Uniform Scaling baseline (Keogh et al., VLDB 2004) and its lower bound.
+//! - [`pack`]: the template pack, a versioned, checksummed binary format (nom parser, emitter).
 //! - [`error`]: the error enums.
 //!
 //! ## Out of scope
@@ -41,13 +40,12 @@
 
 pub mod distance;
 pub mod dtw;
-pub mod dtw;
 pub mod emd;
 pub mod error;
 pub mod incremental;
 pub mod matcher;
 pub mod motion;
-pub mod scaling;
+pub mod pack;
 pub mod scaling;
 pub mod simplify;
 

@@ -3,13 +3,19 @@
 //! `bench emd` times the core's exact EMD on random problems of the kind the peers were measured
 //! on (issue 2): per side n points with all four coordinates uniform in [0, 100), lambda 1, masses
 //! uniform in (0, 1] normalised to sum 1; the median time per call over many problems.
+//!
+//! `bench dtw` times the core's banded DTW the way the issue's peers were measured (issue 4): two
+//! random series of `len` frames, one linear joint of `channels` channels (the rest padded with
+//! 0) uniform in [0, 100), weight 1, Sakoe-Chiba radius `radius`, no abandoning bound; the median
+//! over pairs of the best of three timed repetitions.
 
 use std::hint::black_box;
 use std::io::{self, Write};
 use std::time::Instant;
 
 use clap::{Args, Subcommand};
-use morphmatch_core::{EmdSolver, Feature, Ground, JointKind};
+use morphmatch_core::dtw::{self, FrameMetric};
+use morphmatch_core::{EmdSolver, Feature, Ground, JointKind, Sample};
 
 use crate::cli::{Error, EXIT_OK};
 
@@ -18,6 +24,47 @@ use crate::cli::{Error, EXIT_OK};
 pub enum BenchCommand {
     /// Median time per EMD call on random problems, per problem size.
     Emd(EmdArgs),
+    /// Median time per banded DTW call on random series pairs.
+    Dtw(DtwArgs),
+}
+
+/// Arguments of `bench dtw`.
+#[derive(Debug, Args)]
+pub struct DtwArgs {
+    /// Frames of each series.
+    ///
+    /// Both series of a pair have this many frames (the paper resamples clips to 128).
+    #[arg(long, value_name = "FRAMES", default_value_t = 128,
+          value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub len: u32,
+
+    /// Sakoe-Chiba radius in frames.
+    ///
+    /// Cells with |i - j| above it are outside the band; 13 is the paper's 10% of 128.
+    #[arg(long, value_name = "FRAMES", default_value_t = 13)]
+    pub radius: u32,
+
+    /// Channels of the single joint, 1 to 3.
+    ///
+    /// The frame distance is the Euclidean distance over these channels; unused ones are 0.
+    #[arg(long, value_name = "N", default_value_t = 3,
+          value_parser = clap::value_parser!(u8).range(1..=3))]
+    pub channels: u8,
+
+    /// Random series pairs.
+    ///
+    /// Each pair is timed three times and the fastest kept; the figure is the median over pairs.
+    #[arg(long, value_name = "N", default_value_t = 400,
+          value_parser = clap::value_parser!(u32).range(1..))]
+    pub pairs: u32,
+
+    /// Seed of the random series.
+    #[arg(long, value_name = "SEED", default_value_t = 1)]
+    pub seed: u64,
+
+    /// Print one JSON object `{"dtw_us": ...}` instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `bench emd`.
@@ -51,6 +98,7 @@ pub struct EmdArgs {
 pub fn run(cmd: BenchCommand) -> Result<u8, Error> {
     match cmd {
         BenchCommand::Emd(a) => emd(&a),
+        BenchCommand::Dtw(a) => dtw(&a),
     }
 }
 
@@ -118,6 +166,78 @@ fn emd(a: &EmdArgs) -> Result<u8, Error> {
         for (n, us) in rows {
             writeln!(w, "{n:>6}  {us:>12.3}")?;
         }
+    }
+    Ok(EXIT_OK)
+}
+
+/// Median microseconds per banded DTW call between random series of `len` frames, one linear
+/// joint of `channels` channels uniform in [0, 100) (the rest 0), weight 1.
+pub fn time_dtw(
+    len: usize,
+    radius: usize,
+    channels: usize,
+    pairs: u32,
+    seed: u64,
+) -> Result<f64, Error> {
+    let mut rng = fastrand::Rng::with_seed(seed);
+    let metric = FrameMetric::new(&[1.0], &[JointKind::Linear]);
+    let mut scratch = vec![0.0f32; 2 * (len + 1)];
+    let series = |rng: &mut fastrand::Rng| -> Vec<Sample> {
+        (0..len)
+            .map(|_| {
+                let mut s = [0.0f32; 3];
+                s[..channels]
+                    .iter_mut()
+                    .for_each(|v| *v = rng.f32() * 100.0);
+                s
+            })
+            .collect()
+    };
+    // Enough repetitions that one timing spans about 50 µs or more.
+    let cells = len * (2 * radius.min(len) + 1);
+    let reps = (20_000 / cells.max(1)).clamp(1, 1000);
+    let mut times = Vec::with_capacity(pairs as usize);
+    for _ in 0..pairs {
+        let (a, b) = (series(&mut rng), series(&mut rng));
+        dtw::dtw(&a, &b, &metric, radius, f32::INFINITY, &mut scratch)
+            .map_err(|e| Error::new(e).context("dtw"))?;
+        let mut best = f64::INFINITY;
+        for _ in 0..3 {
+            let t0 = Instant::now();
+            for _ in 0..reps {
+                black_box(
+                    dtw::dtw(
+                        black_box(&a),
+                        black_box(&b),
+                        &metric,
+                        radius,
+                        f32::INFINITY,
+                        &mut scratch,
+                    )
+                    .ok(),
+                );
+            }
+            best = best.min(t0.elapsed().as_secs_f64() * 1e6 / reps as f64);
+        }
+        times.push(best);
+    }
+    times.sort_by(f64::total_cmp);
+    Ok(times[times.len() / 2])
+}
+
+fn dtw(a: &DtwArgs) -> Result<u8, Error> {
+    let (len, radius) = (a.len as usize, a.radius as usize);
+    let us = time_dtw(len, radius, usize::from(a.channels), a.pairs, a.seed)?;
+    let mut w = io::stdout().lock();
+    if a.json {
+        writeln!(w, "{}", serde_json::json!({ "dtw_us": round3(us) }))?;
+    } else {
+        writeln!(
+            w,
+            "{:>6}  {:>6}  {:>8}  {:>12}",
+            "len", "radius", "channels", "median µs"
+        )?;
+        writeln!(w, "{len:>6}  {radius:>6}  {:>8}  {us:>12.3}", a.channels)?;
     }
     Ok(EXIT_OK)
 }

@@ -4,6 +4,9 @@
 //!
 //! Inputs come from a fixed-seed generator, so every failure reproduces.
 
+// Channel loops index several parallel arrays; ranges read more plainly than zips.
+#![allow(clippy::needless_range_loop)]
+
 use morphmatch_core::dtw::{band_radius, dtw, effective_radius, lb_keogh, Envelope, FrameMetric};
 use morphmatch_core::error::{DtwError, Series};
 use morphmatch_core::scaling::{

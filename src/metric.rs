@@ -337,7 +337,7 @@ pub fn root_velocity(clip: &Clip, scale: f32) -> Result<Vec<Sample>, Error> {
     let fps = clip.fps() as f32;
     let rot = clip.series(0);
     let mut out = Vec::with_capacity(n);
-    for f in 0..n {
+    for (f, &r) in rot.iter().enumerate().take(n) {
         let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
         let dt = (b - a) as f32 / fps;
         let (vx, vz) = if dt > 0.0 {
@@ -345,7 +345,7 @@ pub fn root_velocity(clip: &Clip, scale: f32) -> Result<Vec<Sample>, Error> {
         } else {
             (0.0, 0.0)
         };
-        let h = heading(rot[f], &order);
+        let h = heading(r, &order);
         let (s, c) = h.sin_cos();
         // Rotate the world velocity by -heading about y: forward becomes +z.
         let lateral = c * vx - s * vz;
@@ -400,7 +400,7 @@ pub fn frame_distance(a: &[Sample], b: &[Sample], weights: &[f32], kinds: &[Join
 #[derive(Debug, Default)]
 pub struct Matcher {
     comparer: Comparer,
-    scratch: Vec<f32>,
+    scratch: baselines::Scratch,
 }
 
 impl Matcher {
@@ -492,30 +492,109 @@ fn euclidean(a: &[Sample], b: &[Sample], space: &Space, bound: f32) -> Outcome {
 
 /// DTW and Uniform Scaling: the core's baselines, adapted to [`Prepared`] items.
 mod baselines {
+    use morphmatch_core::dtw::{band_radius, dtw as core_dtw, lb_keogh, Envelope, FrameMetric};
+    use morphmatch_core::scaling::{self, uniform_scaling, us_lower_bound};
+    use morphmatch_core::Sample;
+
     use super::{Outcome, Prepared, Space};
     use crate::cli::Error;
 
     /// Whether the core's `dtw` and `scaling` modules are wired in.
-    pub const AVAILABLE: bool = false;
+    pub const AVAILABLE: bool = true;
 
-    pub fn dtw(
-        _space: &Space,
-        _q: &Prepared,
-        _c: &Prepared,
-        _bound: f32,
-        _scratch: &mut Vec<f32>,
-    ) -> Result<Outcome, Error> {
-        Err(Error::new("dtw is not available in this build"))
+    /// Buffers reused across comparisons: DTW's two rows, an envelope and its deque.
+    #[derive(Debug, Default)]
+    pub struct Scratch {
+        rows: Vec<f32>,
+        upper: Vec<Sample>,
+        lower: Vec<Sample>,
+        deque: Vec<usize>,
     }
 
-    pub fn us(
-        _space: &Space,
-        _q: &Prepared,
-        _c: &Prepared,
-        _bound: f32,
-        _scratch: &mut Vec<f32>,
+    fn frames(p: &Prepared) -> (&[Sample], usize) {
+        match p {
+            Prepared::Frames { data, frames } => (data, *frames),
+            Prepared::Features(_) => (&[], 0),
+        }
+    }
+
+    /// Banded DTW; under a finite bound, LB_Keogh (the candidate's envelope for the query's
+    /// length) first, then the core's row-wise abandoning.
+    pub fn dtw(
+        space: &Space,
+        q: &Prepared,
+        c: &Prepared,
+        bound: f32,
+        s: &mut Scratch,
     ) -> Result<Outcome, Error> {
-        Err(Error::new("us is not available in this build"))
+        let metric = FrameMetric::new(&space.weights, &space.kinds);
+        let ((a, n), (b, m)) = (frames(q), frames(c));
+        let radius = band_radius(n.max(m), space.protocol.band);
+        if bound.is_finite() {
+            let len = n * space.joints();
+            s.upper.resize(len, [0.0; 3]);
+            s.lower.resize(len, [0.0; 3]);
+            s.deque.resize(Envelope::deque_len(m, n, radius), 0);
+            let env = Envelope::build(
+                b,
+                &metric,
+                radius,
+                n,
+                &mut s.upper,
+                &mut s.lower,
+                &mut s.deque,
+            )
+            .map_err(Error::new)?;
+            if lb_keogh(a, &env, &metric).map_err(Error::new)? > bound {
+                return Ok(Outcome::Pruned);
+            }
+        }
+        s.rows.resize(2 * (m + 1), 0.0);
+        Ok(
+            match core_dtw(a, b, &metric, radius, bound, &mut s.rows).map_err(Error::new)? {
+                Some(d) => Outcome::Exact(d),
+                None => Outcome::Pruned,
+            },
+        )
+    }
+
+    /// Uniform Scaling of the query's first `us_query` frames; under a finite bound, the
+    /// candidate's envelope bound first, then the core's abandoning.
+    pub fn us(
+        space: &Space,
+        q: &Prepared,
+        c: &Prepared,
+        bound: f32,
+        s: &mut Scratch,
+    ) -> Result<Outcome, Error> {
+        let metric = FrameMetric::new(&space.weights, &space.kinds);
+        let ((a, _), (b, m)) = (frames(q), frames(c));
+        let (n, scale) = (space.protocol.us_query, space.protocol.us_max_stretch);
+        if bound.is_finite() {
+            let len = n * space.joints();
+            s.upper.resize(len, [0.0; 3]);
+            s.lower.resize(len, [0.0; 3]);
+            s.deque.resize(scaling::deque_len(n, scale, m).max(1), 0);
+            let env = scaling::envelope(
+                b,
+                &metric,
+                n,
+                scale,
+                &mut s.upper,
+                &mut s.lower,
+                &mut s.deque,
+            )
+            .map_err(Error::new)?;
+            if us_lower_bound(a, &env, &metric).map_err(Error::new)? > bound {
+                return Ok(Outcome::Pruned);
+            }
+        }
+        Ok(
+            match uniform_scaling(a, b, &metric, n, scale, bound).map_err(Error::new)? {
+                Some(d) => Outcome::Exact(d),
+                None => Outcome::Pruned,
+            },
+        )
     }
 }
 

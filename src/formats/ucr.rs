@@ -49,9 +49,8 @@ pub fn parse_value(field: &str) -> Option<f32> {
 /// The fields of a line with their 1-based character columns: tab-, comma- or space-separated.
 fn fields(line: &str) -> Vec<(usize, &str)> {
     let mut out = Vec::new();
-    let mut col = 1;
     let mut start: Option<(usize, usize)> = None;
-    for (b, ch) in line.char_indices() {
+    for (col, (b, ch)) in (1..).zip(line.char_indices()) {
         let sep = ch == '\t' || ch == ',' || ch == ' ';
         match (sep, start) {
             (true, Some((sb, sc))) => {
@@ -61,7 +60,6 @@ fn fields(line: &str) -> Vec<(usize, &str)> {
             (false, None) => start = Some((b, col)),
             _ => {}
         }
-        col += 1;
     }
     if let Some((sb, sc)) = start {
         out.push((sc, &line[sb..]));

@@ -1,4 +1,8 @@
-//! The integration test binary: reading the real corpus, malformed input, round trips, the CLI.
+//! The integration test binary: reading the real corpus, malformed input, round trips, the CLI,
+//! retrieval, evaluation and classification.
 
 mod cli;
+mod evaluation;
 mod formats;
+mod retrieval;
+mod spotting;

@@ -1,0 +1,113 @@
+//! Retrieval: the pruned k-NN search returns the exhaustive search's top k (same clips, order and
+//! distances) under EMD, DTW and Uniform Scaling, on real CMU segments and on random series.
+
+use std::path::{Path, PathBuf};
+
+use morphmatch::formats::ReadOptions;
+use morphmatch::metric::{Matcher, Metric, Prepared, Protocol, Space};
+use morphmatch::motion::Clip;
+use morphmatch::retrieval::{knn, load};
+use morphmatch_core::JointKind;
+
+fn data(rel: &str) -> PathBuf {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data")).join(rel)
+}
+
+/// A manifest of the first `n` benchmark segments, two from each label group at least.
+fn benchmark_subset(n: usize) -> Vec<Clip> {
+    let items = load(&data("cmu/benchmark.csv"), &ReadOptions::default(), &[]).unwrap();
+    let step = items.len() / n;
+    items
+        .into_iter()
+        .step_by(step.max(1))
+        .take(n)
+        .map(|i| i.clip)
+        .collect()
+}
+
+fn check_same_top_k(space: &Space, items: &[Prepared], k: usize) -> (usize, usize) {
+    let mut m = Matcher::new();
+    let (mut skipped, mut computed) = (0, 0);
+    for q in 0..items.len() {
+        let (full, fs) = knn(space, &mut m, items, &items[q], k, Some(q), false).unwrap();
+        assert_eq!(fs.skipped, 0);
+        let (pruned, ps) = knn(space, &mut m, items, &items[q], k, Some(q), true).unwrap();
+        assert_eq!(pruned, full, "{} query {q}", space.metric);
+        assert_eq!(ps.computed + ps.skipped, items.len() - 1);
+        skipped += ps.skipped;
+        computed += ps.computed;
+    }
+    (computed, skipped)
+}
+
+#[test]
+fn pruned_search_equals_exhaustive_on_cmu_segments() {
+    let clips = benchmark_subset(16);
+    for metric in [Metric::Emd, Metric::Dtw, Metric::Us] {
+        let space = Space::new(
+            metric,
+            Protocol::default(),
+            &clips[0],
+            vec![1.0; clips[0].joint_count()],
+        )
+        .unwrap();
+        let items: Vec<Prepared> = clips.iter().map(|c| space.prepare(c).unwrap()).collect();
+        let (computed, skipped) = check_same_top_k(&space, &items, 3);
+        assert!(
+            skipped > 0,
+            "{metric}: bounds never pruned ({computed} computed)"
+        );
+    }
+}
+
+#[test]
+fn pruned_search_equals_exhaustive_on_random_series() {
+    let mut rng = fastrand::Rng::with_seed(4);
+    let kinds = [JointKind::Angle, JointKind::Linear];
+    let clips: Vec<Clip> = (0..30)
+        .map(|_| {
+            let frames = 40 + rng.usize(0..20);
+            let mut series = vec![Vec::new(), Vec::new()];
+            let (mut a, mut b) = ([0f32; 3], [0f32; 3]);
+            for _ in 0..frames {
+                for c in 0..3 {
+                    a[c] += rng.f32() * 40.0 - 20.0;
+                    b[c] += rng.f32() * 4.0 - 2.0;
+                }
+                series[0].push(a);
+                series[1].push(b);
+            }
+            Clip::new(vec!["r".into(), "p".into()], kinds.to_vec(), series, 30.0).unwrap()
+        })
+        .collect();
+    let protocol = Protocol {
+        frames: 32,
+        us_query: 32,
+        ..Protocol::default()
+    };
+    for metric in [Metric::Emd, Metric::Dtw, Metric::Us, Metric::Ed] {
+        let space = Space::new(metric, protocol.clone(), &clips[0], vec![1.0, 0.5]).unwrap();
+        let items: Vec<Prepared> = clips.iter().map(|c| space.prepare(c).unwrap()).collect();
+        for k in [1, 5] {
+            check_same_top_k(&space, &items, k);
+        }
+    }
+}
+
+#[test]
+fn a_folder_database_labels_by_file_stem() {
+    let db = load(
+        &data("cmu-demo"),
+        &ReadOptions::default(),
+        &["bvh".to_string()],
+    )
+    .unwrap();
+    assert_eq!(db.len(), 8);
+    assert_eq!(db[0].label, "01_14");
+    assert!(load(
+        &data("cmu-demo"),
+        &ReadOptions::default(),
+        &["amc".to_string()]
+    )
+    .is_err());
+}

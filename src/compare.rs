@@ -26,12 +26,15 @@ pub struct MotionFeatures {
 }
 
 impl MotionFeatures {
-    /// The features of `clip` at tolerance `epsilon`, with time scale `lambda`.
+    /// The features of `clip` at tolerance `epsilon`, with time scale `lambda`. Angle joints
+    /// are unwrapped first (idempotent), so Douglas-Peucker sees continuous curves.
     ///
     /// # Errors
     /// [`ClipError::Simplify`] from the core.
     pub fn of(clip: &Clip, epsilon: f32, lambda: f32) -> Result<Self, ClipError> {
-        let joints = clip.features(epsilon)?;
+        let mut unwrapped = clip.clone();
+        unwrapped.unwrap_angles();
+        let joints = unwrapped.features(epsilon)?;
         let grounds = clip
             .kinds()
             .iter()

@@ -23,6 +23,7 @@ pub mod metric;
 pub mod motion;
 pub mod plot;
 pub mod retrieval;
+pub mod spotting;
 pub mod tour;
 pub mod weights;
 

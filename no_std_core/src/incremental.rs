@@ -10,9 +10,12 @@
 //! current sample, which is the guarantee batch DP gives; the key points themselves may differ
 //! from those batch DP would pick on the same window.
 //!
-//! Work per frame is O(open segment) and the open segment is capped at [`MAX_OPEN`] samples (a
-//! key point is forced when it is full), so the cost of a frame is bounded independently of the
-//! window's length: no re-scan of the window ever happens.
+//! Work per frame is bounded independently of the window's length: the newest [`MAX_OPEN`]
+//! samples of the open segment are tested exactly; older ones are folded into a box of admissible
+//! chord slopes, per channel, at tolerance `epsilon / sqrt(3)` (a slope inside the box keeps each
+//! channel within `epsilon / sqrt(3)`, so the sample within epsilon). The box is conservative: it
+//! may end a segment a little earlier than the exact test would, never later. A joint that holds
+//! still never gets a key point, however long it holds. No re-scan of the window ever happens.
 //!
 //! [`Incremental::window`] gives the features of the window `[start, now]`: the key points inside
 //! it plus the polyline's interpolated value at `start` and the current sample at `now`, with `t`
@@ -26,8 +29,12 @@ use crate::error::{Capacity, StreamError};
 use crate::motion::{Feature, Sample};
 use crate::simplify::assign_masses;
 
-/// Most samples in the open segment before a key point is forced: bounds the work per frame.
+/// Open-segment samples tested exactly; older ones are summarised by a slope box.
 pub const MAX_OPEN: usize = 64;
+
+/// `1 / sqrt(3)`: a per-channel tolerance of `epsilon / sqrt(3)` keeps the 3-D deviation within
+/// epsilon.
+const INV_SQRT3: f32 = 0.577_350_26;
 
 /// A key point: its frame number (counted from the stream's first frame) and sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -47,9 +54,14 @@ pub struct Incremental<const P: usize> {
     len: usize,
     /// Whether a key point was ever overwritten (windows before the oldest key are then lost).
     overwritten: bool,
-    /// Samples of frames `last_key + 1 ..= current`.
+    /// The newest samples of the open segment (frames after the last key point, up to the
+    /// current one), a ring of [`MAX_OPEN`]; `open_len` counts every sample since the key.
     open: [Sample; MAX_OPEN],
-    open_len: usize,
+    open_len: u64,
+    /// Admissible chord slopes (per frame, per channel) left by open samples that scrolled out
+    /// of the ring: `lo[c] <= slope[c] <= hi[c]`.
+    slope_lo: Sample,
+    slope_hi: Sample,
     /// The current (newest) frame number, once a sample has arrived.
     current: Option<u64>,
 }
@@ -80,6 +92,8 @@ impl<const P: usize> Incremental<P> {
             overwritten: false,
             open: [[0.0; 3]; MAX_OPEN],
             open_len: 0,
+            slope_lo: [f32::NEG_INFINITY; 3],
+            slope_hi: [f32::INFINITY; 3],
             current: None,
         }
     }
@@ -98,7 +112,7 @@ impl<const P: usize> Incremental<P> {
     pub fn current(&self) -> Option<KeyPoint> {
         let frame = self.current?;
         let p = if self.open_len > 0 {
-            self.open[self.open_len - 1]
+            self.open_at(self.open_len)
         } else {
             self.key(self.len - 1).p
         };
@@ -129,34 +143,65 @@ impl<const P: usize> Incremental<P> {
             self.push_key(KeyPoint { frame, p });
             return;
         }
-        if self.open_len == MAX_OPEN || !self.chord_holds(p, eps2) {
+        if !self.chord_holds(p, eps2) {
             // The previous sample ends the segment.
             let prev = KeyPoint {
                 frame: frame - 1,
-                p: self.open[self.open_len - 1],
+                p: self.open_at(self.open_len),
             };
             self.push_key(prev);
-            self.open[0] = p;
-            self.open_len = 1;
-        } else {
-            self.open[self.open_len] = p;
-            self.open_len += 1;
+            self.open_len = 0;
+            self.slope_lo = [f32::NEG_INFINITY; 3];
+            self.slope_hi = [f32::INFINITY; 3];
+        }
+        if self.open_len >= MAX_OPEN as u64 {
+            // The oldest ring sample scrolls out: keep its constraint as a slope interval.
+            let i = self.open_len + 1 - MAX_OPEN as u64;
+            self.fold_into_box(i, eps2);
+        }
+        self.open_len += 1;
+        self.open[(self.open_len % MAX_OPEN as u64) as usize] = p;
+    }
+
+    /// The open sample `i` frames after the last key point (1-based; must be in the ring).
+    #[inline]
+    fn open_at(&self, i: u64) -> Sample {
+        self.open[(i % MAX_OPEN as u64) as usize]
+    }
+
+    /// Fold open sample `i`'s tolerance into the slope box.
+    fn fold_into_box(&mut self, i: u64, eps2: f32) {
+        let a = self.key(self.len - 1).p;
+        let s = self.open_at(i);
+        let k = i as f32;
+        let tol = libm::sqrtf(eps2) * INV_SQRT3;
+        for c in 0..3 {
+            let lo = (s[c] - a[c] - tol) / k;
+            let hi = (s[c] - a[c] + tol) / k;
+            self.slope_lo[c] = self.slope_lo[c].max(lo);
+            self.slope_hi[c] = self.slope_hi[c].min(hi);
         }
     }
 
     /// Whether every open sample lies within epsilon of the chord from the last key point to `p`
-    /// (which would be the next sample), at the same time.
+    /// (which would be the next sample), at the same time: exactly for the ring, by the slope
+    /// box for older samples.
     fn chord_holds(&self, p: Sample, eps2: f32) -> bool {
         let a = self.key(self.len - 1).p;
-        // The chord spans open_len + 1 frames; open sample i sits i + 1 frames after the key.
+        // The chord spans open_len + 1 frames; open sample i sits i frames after the key.
         let span = (self.open_len + 1) as f32;
         let d = [
             (p[0] - a[0]) / span,
             (p[1] - a[1]) / span,
             (p[2] - a[2]) / span,
         ];
-        self.open[..self.open_len].iter().enumerate().all(|(i, s)| {
-            let k = (i + 1) as f32;
+        if (0..3).any(|c| d[c] < self.slope_lo[c] || d[c] > self.slope_hi[c]) {
+            return false;
+        }
+        let first = self.open_len.saturating_sub(MAX_OPEN as u64 - 1).max(1);
+        (first..=self.open_len).all(|i| {
+            let s = self.open_at(i);
+            let k = i as f32;
             let e0 = s[0] - (a[0] + d[0] * k);
             let e1 = s[1] - (a[1] + d[1] * k);
             let e2 = s[2] - (a[2] + d[2] * k);
@@ -318,12 +363,22 @@ mod tests {
     }
 
     #[test]
-    fn straight_line_keeps_only_forced_keys() {
+    fn still_and_straight_segments_get_no_key_points() {
         let mut inc = Incremental::<8>::new();
-        for i in 0..(MAX_OPEN as u64 + 10) {
-            inc.push(i, [i as f32, 0.0, 0.0], 0.01);
+        for i in 0..1000u64 {
+            inc.push(i, [5.0, -3.0, 1.0], 0.01);
         }
-        // The first sample, and one forced key when the open segment filled up.
+        assert_eq!(inc.keys().count(), 1);
+        let mut inc = Incremental::<8>::new();
+        for i in 0..1000u64 {
+            inc.push(i, [i as f32 * 0.5, 0.0, 2.0], 0.01);
+        }
+        assert_eq!(inc.keys().count(), 1);
+        // A bend after the ring has scrolled: the slope box ends the segment.
+        for i in 1000..1100u64 {
+            inc.push(i, [500.0 - (i - 1000) as f32 * 0.5, 0.0, 2.0], 0.01);
+        }
         assert_eq!(inc.keys().count(), 2);
+        assert_eq!(inc.keys().nth(1).unwrap().frame, 1000);
     }
 }

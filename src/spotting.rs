@@ -1,0 +1,204 @@
+//! Spotting on the desktop: an owned template set for the core's streaming matcher, a matcher of
+//! desktop capacities built on the heap, and replaying a clip through it.
+//!
+//! The matching is the core's ([`morphmatch_core::matcher`]); this module only sizes it, feeds
+//! it a clip's frames with their timestamps, and collects the events.
+
+use morphmatch_core::error::{Capacity, StreamError};
+use morphmatch_core::matcher::{Event, Matcher, MatcherConfig, Templates};
+use morphmatch_core::motion::{Feature, Instant, JointKind, Sample};
+
+use crate::motion::Clip;
+
+/// Joints a desktop matcher handles (CMU BVH has 31, Kinect 20, plus pseudo-joints).
+pub const JOINTS: usize = 64;
+/// Frames of its ring: the longest window (8.5 s at 120 Hz).
+pub const WINDOW: usize = 1024;
+/// Points per joint in a window or a template (key points plus the two window ends).
+pub const POINTS: usize = 128;
+/// Templates.
+pub const TEMPLATES: usize = 64;
+/// Raw frames kept for batch-feature mode (the equivalence check).
+pub const RAW: usize = WINDOW;
+
+/// The matcher at desktop capacities.
+pub type DesktopMatcher<'t, T> = Matcher<'t, T, JOINTS, WINDOW, POINTS, TEMPLATES, RAW>;
+
+/// One template held in memory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Template {
+    /// Its label.
+    pub label: String,
+    /// Events need a distance below this.
+    pub threshold: f32,
+    /// Its duration in frames.
+    pub frames: u32,
+    /// Per joint, its batch Douglas-Peucker features (t over the example).
+    pub features: Vec<Vec<Feature>>,
+}
+
+/// Templates in memory with the joint layout they share.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TemplateSet {
+    /// Joint names.
+    pub names: Vec<String>,
+    /// Per joint, how its channels compare.
+    pub kinds: Vec<JointKind>,
+    /// Per joint weights.
+    pub weights: Vec<f32>,
+    /// Time scale of the ground distance.
+    pub lambda: f32,
+    /// Douglas-Peucker tolerance.
+    pub epsilon: f32,
+    /// Frame rate the templates were cut at (streams must match).
+    pub fps: f64,
+    /// The templates.
+    pub templates: Vec<Template>,
+}
+
+impl Templates for TemplateSet {
+    fn joints(&self) -> usize {
+        self.kinds.len()
+    }
+    fn kind(&self, j: usize) -> JointKind {
+        self.kinds[j]
+    }
+    fn weight(&self, j: usize) -> f32 {
+        self.weights[j]
+    }
+    fn lambda(&self) -> f32 {
+        self.lambda
+    }
+    fn epsilon(&self) -> f32 {
+        self.epsilon
+    }
+    fn count(&self) -> usize {
+        self.templates.len()
+    }
+    fn label(&self, k: usize) -> &str {
+        &self.templates[k].label
+    }
+    fn threshold(&self, k: usize) -> f32 {
+        self.templates[k].threshold
+    }
+    fn frames(&self, k: usize) -> u32 {
+        self.templates[k].frames
+    }
+    fn features(&self, k: usize, j: usize, out: &mut [Feature]) -> Result<usize, StreamError> {
+        let f = &self.templates[k].features[j];
+        let cap = out.len();
+        out.get_mut(..f.len())
+            .ok_or(StreamError::CapacityExceeded {
+                what: Capacity::KeyPoints,
+                capacity: cap,
+            })?
+            .copy_from_slice(f);
+        Ok(f.len())
+    }
+}
+
+/// Build a desktop matcher on the heap. The matcher is about 1.5 MiB, too large for a thread's
+/// default stack, so it is built on a scoped thread with a stack to match and moved out boxed.
+///
+/// # Errors
+/// The core's [`StreamError`] from `Matcher::new`.
+pub fn new_matcher<T: Templates + Sync>(
+    templates: &T,
+    cfg: MatcherConfig,
+) -> Result<Box<DesktopMatcher<'_, T>>, StreamError> {
+    let size = std::mem::size_of::<DesktopMatcher<'_, T>>();
+    std::thread::scope(|s| {
+        std::thread::Builder::new()
+            .stack_size(4 * size + (8 << 20))
+            .spawn_scoped(s, || Matcher::new(templates, cfg).map(Box::new))
+            .expect("spawning the thread that builds the matcher")
+            .join()
+            .expect("building the matcher")
+    })
+}
+
+/// An event with its label owned, for reporting.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpotEvent {
+    /// Template index.
+    pub template: usize,
+    /// Template label.
+    pub label: String,
+    /// Motion distance at the minimum.
+    pub distance: f32,
+    /// Distance over threshold.
+    pub ratio: f32,
+    /// Scale of the best window.
+    pub scale: f32,
+    /// Window start, seconds.
+    pub start_s: f64,
+    /// Window end, seconds.
+    pub end_s: f64,
+    /// Decision time, seconds.
+    pub decided_s: f64,
+}
+
+impl From<&Event<'_>> for SpotEvent {
+    fn from(e: &Event<'_>) -> Self {
+        SpotEvent {
+            template: e.template,
+            label: e.label.to_string(),
+            distance: e.distance,
+            ratio: e.ratio,
+            scale: e.scale,
+            start_s: e.window_start.as_secs_f64(),
+            end_s: e.window_end.as_secs_f64(),
+            decided_s: e.decided_at.as_secs_f64(),
+        }
+    }
+}
+
+impl SpotEvent {
+    /// The event as one JSON object.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "template": self.template,
+            "label": self.label,
+            "distance": self.distance,
+            "ratio": self.ratio,
+            "scale": self.scale,
+            "window_start_s": self.start_s,
+            "window_end_s": self.end_s,
+            "time_s": self.decided_s,
+        })
+    }
+}
+
+/// What replaying a clip gave.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Replay {
+    /// The events, in order.
+    pub events: Vec<SpotEvent>,
+    /// Frames the matcher rejected (non-finite samples, time going back).
+    pub rejected: u64,
+}
+
+/// Feed every frame of `clip` (its joints in the templates' order) to `matcher`, with the clip's
+/// own timestamps.
+///
+/// # Errors
+/// An evaluation error of the core (a capacity); rejected frames are counted, not errors.
+pub fn replay<T: Templates>(
+    matcher: &mut DesktopMatcher<'_, T>,
+    clip: &Clip,
+) -> Result<Replay, StreamError> {
+    let mut out = Replay::default();
+    let mut frame: Vec<Sample> = vec![[0.0; 3]; clip.joint_count()];
+    for i in 0..clip.frame_count() {
+        for (j, s) in frame.iter_mut().enumerate() {
+            *s = clip.series(j)[i];
+        }
+        let t = Instant::from_micros((clip.time(i) * 1e6).round() as i64);
+        match matcher.feed(t, &frame) {
+            Ok(events) => out.events.extend(events.iter().map(SpotEvent::from)),
+            Err(StreamError::NonFinite { .. } | StreamError::TimeWentBack) => out.rejected += 1,
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(out)
+}

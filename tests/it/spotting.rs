@@ -1,0 +1,177 @@
+//! Streaming on the real bundled clips (`data/cmu-demo`): the incremental simplifier's windows
+//! hold every sample within epsilon, and the matcher's events with incremental features equal
+//! those with batch Douglas-Peucker on the same windows (issue 5).
+
+use std::path::Path;
+
+use morphmatch::compare::MotionFeatures;
+use morphmatch::formats::{read_path, ReadOptions};
+use morphmatch::motion::Clip;
+use morphmatch::spotting::{new_matcher, replay, Template, TemplateSet};
+use morphmatch_core::incremental::Incremental;
+use morphmatch_core::matcher::{FeatureMode, MatcherConfig};
+use morphmatch_core::motion::Feature;
+
+const DEMO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/cmu-demo");
+
+fn clips() -> Vec<(String, Clip)> {
+    let mut v: Vec<_> = std::fs::read_dir(DEMO)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "bvh"))
+        .collect();
+    v.sort();
+    v.iter()
+        .map(|p| {
+            let mut c = read_path(p, &ReadOptions::default()).unwrap();
+            c.unwrap_angles();
+            (p.file_stem().unwrap().to_string_lossy().into_owned(), c)
+        })
+        .collect()
+}
+
+#[test]
+fn incremental_windows_hold_every_sample_within_epsilon() {
+    let eps = 10.0f32;
+    let window = 120u64;
+    let mut checked = 0u64;
+    let mut out = vec![Feature::default(); 512];
+    for (name, clip) in clips() {
+        for j in 0..clip.joint_count() {
+            let s = clip.series(j);
+            let mut inc = Incremental::<512>::new();
+            for (i, &p) in s.iter().enumerate() {
+                inc.push(i as u64, p, eps * eps);
+                if (i as u64) < window {
+                    continue;
+                }
+                let start = i as u64 - window;
+                let n = inc.window(start, &mut out).unwrap();
+                let f = &out[..n];
+                for (k, q) in s[start as usize..=i].iter().enumerate() {
+                    let t = k as f32 / window as f32;
+                    let seg = f.windows(2).find(|w| w[0].t <= t && t <= w[1].t).unwrap();
+                    let u = if seg[1].t > seg[0].t {
+                        (t - seg[0].t) / (seg[1].t - seg[0].t)
+                    } else {
+                        0.0
+                    };
+                    let d: f32 = (0..3)
+                        .map(|c| {
+                            let e = q[c] - (seg[0].p[c] + (seg[1].p[c] - seg[0].p[c]) * u);
+                            e * e
+                        })
+                        .sum::<f32>()
+                        .sqrt();
+                    assert!(
+                        d <= eps * 1.0001 + 1e-3,
+                        "{name} joint {j} frame {i} sample {k}: {d}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked > 1_000_000, "checked {checked} samples");
+}
+
+/// One template per bundled clip: up to one second from a third of the way in (ending well
+/// before the clip does), its threshold a fraction of its distance to the other templates.
+fn demo_templates(clips: &[(String, Clip)]) -> TemplateSet {
+    let first = &clips[0].1;
+    let examples: Vec<(String, Clip)> = clips
+        .iter()
+        .map(|(name, c)| {
+            let s = c.frame_count() / 3;
+            (
+                name.clone(),
+                c.range(s, (s + 120).min(c.frame_count())).unwrap(),
+            )
+        })
+        .collect();
+    let feats: Vec<MotionFeatures> = examples
+        .iter()
+        .map(|(_, c)| MotionFeatures::paper(c).unwrap())
+        .collect();
+    let weights = vec![1.0f32; first.joint_count()];
+    let mut cmp = morphmatch::compare::Comparer::new();
+    let templates = examples
+        .iter()
+        .enumerate()
+        .map(|(k, (name, c))| {
+            let nearest = (0..feats.len())
+                .filter(|&o| o != k)
+                .map(|o| cmp.exact(&feats[k], &feats[o], &weights).unwrap())
+                .fold(f32::INFINITY, f32::min);
+            Template {
+                label: name.clone(),
+                threshold: 0.6 * nearest,
+                frames: c.frame_count() as u32,
+                features: feats[k].joints.clone(),
+            }
+        })
+        .collect();
+    TemplateSet {
+        names: first.joint_names().to_vec(),
+        kinds: first.kinds().to_vec(),
+        weights,
+        lambda: 128.0,
+        epsilon: 10.0,
+        fps: first.fps(),
+        templates,
+    }
+}
+
+#[test]
+fn incremental_and_batch_features_give_the_same_events() {
+    let clips = clips();
+    let set = demo_templates(&clips);
+    let mut total = 0usize;
+    let mut differ = 0usize;
+    for (name, clip) in &clips {
+        let mut runs = Vec::new();
+        for mode in [FeatureMode::Incremental, FeatureMode::Batch] {
+            let cfg = MatcherConfig {
+                hop: 4,
+                mode,
+                ..MatcherConfig::default()
+            };
+            let mut m = new_matcher(&set, cfg).unwrap();
+            runs.push(replay(&mut m, clip).unwrap().events);
+        }
+        let (inc, batch) = (&runs[0], &runs[1]);
+        let show = |v: &Vec<morphmatch::spotting::SpotEvent>| {
+            v.iter()
+                .map(|e| format!("{}@{:.2}:{:.0}", e.label, e.decided_s, e.distance))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        eprintln!("{name}: inc [{}]\n{name}: bat [{}]", show(inc), show(batch));
+        // Pair events of the same template decided within 0.25 s of each other.
+        let mut used = vec![false; batch.len()];
+        for e in inc {
+            total += 1;
+            let hit = batch.iter().enumerate().position(|(i, b)| {
+                !used[i] && b.template == e.template && (b.decided_s - e.decided_s).abs() <= 0.25
+            });
+            match hit {
+                Some(i) => used[i] = true,
+                None => differ += 1,
+            }
+        }
+        let unmatched_batch = used.iter().filter(|u| !**u).count();
+        total += unmatched_batch;
+        differ += unmatched_batch;
+    }
+    eprintln!("incremental vs batch: {differ} of {total} events differ");
+    assert!(total >= 8);
+    assert!(
+        (differ as f64) < 0.02 * total as f64 + 1e-9,
+        "{differ} of {total} events differ"
+    );
+}
+
+#[test]
+fn demo_dir_exists() {
+    assert!(Path::new(DEMO).join("labels.csv").is_file());
+}

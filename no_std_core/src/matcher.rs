@@ -35,6 +35,7 @@ use crate::emd::{EmdSolver, Ground};
 use crate::error::{Capacity, StreamError};
 use crate::incremental::Incremental;
 use crate::motion::{AngleUnwrapper, Feature, Instant, JointKind, Sample};
+use crate::pack::Pack;
 use crate::simplify::simplify;
 
 /// A set of templates and the joint layout they share, as the matcher reads them.
@@ -62,6 +63,46 @@ pub trait Templates {
     /// # Errors
     /// [`StreamError::CapacityExceeded`] when `out` is too small, or another error of the source.
     fn features(&self, k: usize, j: usize, out: &mut [Feature]) -> Result<usize, StreamError>;
+}
+
+/// A validated template pack (zero-copy, e.g. `include_bytes!` in firmware) as the matcher's
+/// template set.
+impl<const KP: usize> Templates for Pack<'_, KP> {
+    fn joints(&self) -> usize {
+        Pack::joints(self)
+    }
+    fn kind(&self, j: usize) -> JointKind {
+        self.joint(j).map_or(JointKind::Angle, |i| i.kind)
+    }
+    fn weight(&self, j: usize) -> f32 {
+        self.joint(j).map_or(f32::NAN, |i| i.weight)
+    }
+    fn lambda(&self) -> f32 {
+        Pack::lambda(self)
+    }
+    fn epsilon(&self) -> f32 {
+        Pack::epsilon(self)
+    }
+    fn count(&self) -> usize {
+        self.templates()
+    }
+    fn label(&self, k: usize) -> &str {
+        self.template(k).map_or("", |t| t.label())
+    }
+    fn threshold(&self, k: usize) -> f32 {
+        self.template(k).map_or(f32::NAN, |t| t.threshold())
+    }
+    fn frames(&self, k: usize) -> u32 {
+        self.template(k).map_or(0, |t| t.frames())
+    }
+    fn features(&self, k: usize, j: usize, out: &mut [Feature]) -> Result<usize, StreamError> {
+        let t = self.template(k).ok_or(StreamError::BadConfig)?;
+        t.features(j, out)
+            .map_err(|_| StreamError::CapacityExceeded {
+                what: Capacity::KeyPoints,
+                capacity: out.len(),
+            })
+    }
 }
 
 /// How window features are computed.

@@ -42,6 +42,8 @@ pub enum Command {
     Convert(crate::commands::convert::ConvertArgs),
     /// The k nearest clips of a database to a query clip (EMD, DTW or Uniform Scaling).
     Search(crate::commands::search::SearchArgs),
+    /// Spot gestures in a recording with a template pack: events as they would fire live.
+    Spot(crate::commands::spot::SpotArgs),
     /// The paper's experiments on a manifest: similarity matrices, precision-recall, timings.
     Eval(crate::commands::eval::EvalArgs),
     /// 1-NN classification (UCR TSV sets or manifests): accuracy and confusion matrix.
@@ -72,6 +74,7 @@ pub fn run(cli: Cli) -> Result<u8, Error> {
         Some(Command::Features(a)) => crate::commands::features::run(&a),
         Some(Command::Convert(a)) => crate::commands::convert::run(&a),
         Some(Command::Search(a)) => crate::commands::search::run(&a),
+        Some(Command::Spot(a)) => crate::commands::spot::run(&a),
         Some(Command::Eval(a)) => crate::commands::eval::run(&a),
         Some(Command::Classify(a)) => crate::commands::classify::run(&a),
     }

@@ -7,6 +7,7 @@ pub mod eval;
 pub mod features;
 pub mod info;
 pub mod search;
+pub mod spot;
 
 use std::path::{Path, PathBuf};
 

@@ -1,0 +1,190 @@
+//! `morphmatch spot --templates PACK FILE`: replay a recording through the core's streaming
+//! matcher and print the events, one JSON object a line with `--json`.
+//!
+//! The recording's joints are matched to the pack's by name (the pack's order wins; a joint the
+//! recording lacks is an error), and a recording at another frame rate than the pack's is
+//! resampled to it, since template durations are counted in frames.
+
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use morphmatch_core::matcher::{FeatureMode, MatcherConfig, Templates, MAX_SCALES};
+use morphmatch_core::pack::Pack;
+
+use crate::cli::{Error, EXIT_NOT_FOUND, EXIT_OK};
+use crate::commands::ReadArgs;
+use crate::motion::Clip;
+use crate::spotting::{new_matcher, replay, SpotEvent, TEMPLATES};
+
+/// Arguments of `spot`.
+#[derive(Debug, Args)]
+pub struct SpotArgs {
+    /// The template pack (from `morphmatch templates build`).
+    #[arg(long, value_name = "PACK")]
+    pub templates: PathBuf,
+
+    /// The recording to spot gestures in.
+    #[arg(value_name = "FILE")]
+    pub file: PathBuf,
+
+    /// Evaluate every N frames.
+    ///
+    /// A larger hop costs less and decides events up to N - 1 frames later.
+    #[arg(long, value_name = "N", default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub hop: u32,
+
+    /// Time scales of the template durations, comma-separated (at most 4).
+    #[arg(long, value_name = "SCALES", value_delimiter = ',', default_value = "0.8,1,1.25",
+          value_parser = scale)]
+    pub scales: Vec<f32>,
+
+    /// Compute window features by batch Douglas-Peucker instead of incrementally (a check).
+    #[arg(long)]
+    pub batch: bool,
+
+    /// Print one JSON object per event instead of a table.
+    #[arg(long)]
+    pub json: bool,
+
+    /// How to read the recording.
+    #[command(flatten)]
+    pub read: ReadArgs,
+}
+
+fn scale(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 4.0 => Ok(v),
+        _ => Err(format!("{s:?} is not a scale in (0, 4]")),
+    }
+}
+
+/// Read a pack file into memory.
+///
+/// # Errors
+/// The I/O error, with the file name.
+pub fn read_pack_bytes(path: &Path) -> Result<Vec<u8>, Error> {
+    std::fs::read(path).map_err(|e| Error::new(e).context(path.display().to_string()))
+}
+
+/// Validate a pack's bytes.
+///
+/// # Errors
+/// The core's pack error, with the file name.
+pub fn parse_pack<'a>(bytes: &'a [u8], path: &Path) -> Result<Pack<'a, TEMPLATES>, Error> {
+    Pack::parse(bytes).map_err(|e| Error::new(e).context(path.display().to_string()))
+}
+
+/// The matcher settings from the command line.
+///
+/// # Errors
+/// More than [`MAX_SCALES`] scales.
+pub fn matcher_config(hop: u32, scales: &[f32], batch: bool) -> Result<MatcherConfig, Error> {
+    if scales.is_empty() || scales.len() > MAX_SCALES {
+        return Err(Error::new(format!(
+            "--scales: expected 1 to {MAX_SCALES} scales, found {}",
+            scales.len()
+        )));
+    }
+    let mut cfg = MatcherConfig {
+        hop,
+        scale_count: scales.len(),
+        mode: if batch {
+            FeatureMode::Batch
+        } else {
+            FeatureMode::Incremental
+        },
+        ..MatcherConfig::default()
+    };
+    cfg.scales[..scales.len()].copy_from_slice(scales);
+    Ok(cfg)
+}
+
+/// `clip` with its joints in the pack's order and at the pack's frame rate.
+///
+/// # Errors
+/// A joint of the pack missing from the clip.
+pub fn conform<T: Templates>(
+    clip: &Clip,
+    pack: &T,
+    names: &[String],
+    fps: f64,
+) -> Result<Clip, Error> {
+    let mut series = Vec::with_capacity(pack.joints());
+    for name in names {
+        let j = clip.joint_index(name).ok_or_else(|| {
+            Error::new(format!(
+                "the recording has no joint {name:?}, which the templates use"
+            ))
+        })?;
+        series.push(clip.series(j).to_vec());
+    }
+    let kinds = (0..pack.joints()).map(|j| pack.kind(j)).collect();
+    let ordered = Clip::new(names.to_vec(), kinds, series, clip.fps()).map_err(Error::new)?;
+    if (clip.fps() - fps).abs() > 1e-6 * fps {
+        return ordered.resample_fps(fps).map_err(Error::new);
+    }
+    Ok(ordered)
+}
+
+/// The joint names of a pack.
+pub fn pack_joint_names(pack: &Pack<'_, TEMPLATES>) -> Vec<String> {
+    (0..pack.joints())
+        .map(|j| pack.joint(j).map_or(String::new(), |i| i.name.to_string()))
+        .collect()
+}
+
+/// Run `spot`.
+pub fn run(a: &SpotArgs) -> Result<u8, Error> {
+    let bytes = read_pack_bytes(&a.templates)?;
+    let pack = parse_pack(&bytes, &a.templates)?;
+    let names = pack_joint_names(&pack);
+    let clip = a.read.read(&a.file)?;
+    let file = a.file.display().to_string();
+    let clip = conform(&clip, &pack, &names, f64::from(pack.fps()))
+        .map_err(|e| e.context(file.clone()))?;
+    let cfg = matcher_config(a.hop, &a.scales, a.batch)?;
+    let mut matcher = new_matcher(&pack, cfg)
+        .map_err(|e| Error::new(e).context(a.templates.display().to_string()))?;
+    let out = replay(&mut matcher, &clip).map_err(|e| Error::new(e).context(file.clone()))?;
+    print_events(&out.events, a.json)?;
+    if out.rejected > 0 {
+        eprintln!(
+            "morphmatch: {file}: {} frames rejected (non-finite or out of order)",
+            out.rejected
+        );
+    }
+    Ok(if out.events.is_empty() {
+        EXIT_NOT_FOUND
+    } else {
+        EXIT_OK
+    })
+}
+
+/// Print events as JSON lines or a table.
+///
+/// # Errors
+/// Writing to stdout.
+pub fn print_events(events: &[SpotEvent], json: bool) -> Result<(), Error> {
+    let mut w = io::stdout().lock();
+    if json {
+        for e in events {
+            writeln!(w, "{}", e.to_json())?;
+        }
+    } else {
+        writeln!(
+            w,
+            "{:>9}  {:<16} {:>10} {:>6} {:>6}  window",
+            "time s", "label", "distance", "ratio", "scale"
+        )?;
+        for e in events {
+            writeln!(
+                w,
+                "{:>9.3}  {:<16} {:>10.1} {:>6.3} {:>6.2}  {:.3}-{:.3}",
+                e.decided_s, e.label, e.distance, e.ratio, e.scale, e.start_s, e.end_s
+            )?;
+        }
+    }
+    w.flush()?;
+    Ok(())
+}

@@ -48,6 +48,9 @@ pub enum Command {
     Eval(crate::commands::eval::EvalArgs),
     /// 1-NN classification (UCR TSV sets or manifests): accuracy and confusion matrix.
     Classify(crate::commands::classify::ClassifyArgs),
+    /// Template packs: build one from labelled examples, show one.
+    #[command(subcommand)]
+    Templates(crate::commands::templates::TemplatesCommand),
 }
 
 /// Parse the process's arguments, run, and map the outcome to an exit code.
@@ -77,6 +80,7 @@ pub fn run(cli: Cli) -> Result<u8, Error> {
         Some(Command::Spot(a)) => crate::commands::spot::run(&a),
         Some(Command::Eval(a)) => crate::commands::eval::run(&a),
         Some(Command::Classify(a)) => crate::commands::classify::run(&a),
+        Some(Command::Templates(c)) => crate::commands::templates::run(&c),
     }
 }
 

@@ -24,6 +24,7 @@ pub mod motion;
 pub mod plot;
 pub mod retrieval;
 pub mod spotting;
+pub mod templates;
 pub mod tour;
 pub mod weights;
 

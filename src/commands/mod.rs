@@ -8,6 +8,7 @@ pub mod features;
 pub mod info;
 pub mod search;
 pub mod spot;
+pub mod templates;
 
 use std::path::{Path, PathBuf};
 

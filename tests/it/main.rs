@@ -6,3 +6,4 @@ mod evaluation;
 mod formats;
 mod retrieval;
 mod spotting;
+mod templates;

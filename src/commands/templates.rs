@@ -1,0 +1,595 @@
+//! `morphmatch templates build | show | segments`: build a template pack from labelled examples
+//! (a manifest, or action points of a truth file), print a pack, and turn per-frame action labels
+//! into a manifest (for mocap6). The building itself is [`crate::templates`].
+
+use std::collections::BTreeMap;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+use clap::{Args, Subcommand};
+use morphmatch_core::emd::DEFAULT_LAMBDA;
+use morphmatch_core::motion::JointKind;
+use morphmatch_core::pack::{validate, Pack};
+use morphmatch_core::simplify::DEFAULT_EPSILON;
+use morphmatch_core::Feature;
+
+use super::ReadArgs;
+use crate::cli::{Error, EXIT_OK};
+use crate::formats::Layout;
+use crate::manifest;
+use crate::templates::{
+    build, cut_around, kind_name, label_runs, read_truth, Built, Calibration, Example, Settings,
+    LINEAR_EPSILON, LINEAR_LAMBDA, MAX_TEMPLATES,
+};
+use crate::weights::{self, Weighting};
+
+/// The `templates` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum TemplatesCommand {
+    /// Build a template pack from a manifest or from truth points, and print how labels separate.
+    Build(Box<BuildArgs>),
+    /// Print a template pack: header, joints, templates.
+    Show(ShowArgs),
+    /// Turn per-frame action labels (`seq_id,tstep_id,action_name`) into a manifest.
+    Segments(SegmentsArgs),
+}
+
+/// Arguments of `templates build`.
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["manifest", "truth"])))]
+pub struct BuildArgs {
+    /// Labelled segments: a CSV of `file,start_frame,end_frame,label`.
+    ///
+    /// Paths are relative to the manifest's folder; every segment is one example.
+    #[arg(long, value_name = "MANIFEST")]
+    pub manifest: Option<PathBuf>,
+
+    /// Action points: a CSV of `file,time_s,label` (as MSRC-12's truth.csv).
+    ///
+    /// `file` is matched against the file name of each recording among FILES; `time_s` counts
+    /// seconds from the recording's first frame. Each point gives the example
+    /// [time - before, time + after].
+    #[arg(long, value_name = "TRUTH", requires = "files")]
+    pub truth: Option<PathBuf>,
+
+    /// Recordings to cut examples from (with --truth).
+    #[arg(value_name = "FILES")]
+    pub files: Vec<PathBuf>,
+
+    /// Seconds before each action point that an example starts.
+    ///
+    /// The default, 1.5 s, holds an MSRC-12 gesture's stroke up to its action point (the moment
+    /// the system should fire), measured on the separation table (README, "Templates").
+    #[arg(long, value_name = "SECONDS", default_value_t = 1.5, value_parser = nonneg_f64)]
+    pub before: f64,
+
+    /// Seconds after each action point that an example ends.
+    ///
+    /// Small, so that the template ends where the event should fire.
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.25, value_parser = nonneg_f64)]
+    pub after: f64,
+
+    /// The pack to write.
+    #[arg(short, long, value_name = "PACK")]
+    pub output: PathBuf,
+
+    /// Templates per label: the medoid, or N representatives by greedy k-medoids.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub per_label: u32,
+
+    /// The k of the threshold rule mean(within) + k sigma(within).
+    #[arg(long = "k", value_name = "SIGMAS", default_value_t = 2.0, value_parser = nonneg_f32)]
+    pub k: f32,
+
+    /// Set a label's EMD threshold instead of calibrating it (repeatable).
+    #[arg(long, value_name = "LABEL=VALUE", value_parser = parse_override)]
+    pub threshold: Vec<(String, f32)>,
+
+    /// Douglas-Peucker tolerance, in the data's units.
+    ///
+    /// Default: the paper's 10 (degrees), or 0.03 (metres) when every joint is a position.
+    #[arg(long, value_name = "E", value_parser = nonneg_f32)]
+    pub epsilon: Option<f32>,
+
+    /// Time scale of the ground distance (paper eq. 3).
+    ///
+    /// Default: the paper's 128, or 1 when every joint is a position in metres.
+    #[arg(long, value_name = "L", value_parser = nonneg_f32)]
+    pub lambda: Option<f32>,
+
+    /// Joint weights file: `joint weight` lines; joints it omits keep the default.
+    #[arg(long, value_name = "FILE")]
+    pub weights: Option<PathBuf>,
+
+    /// Default weights when no file is given (uniform by measurement, see DESIGN.md).
+    #[arg(long, value_name = "WEIGHTING", value_enum)]
+    pub weighting: Option<Weighting>,
+
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+
+    /// How to read the files. With `--layout kinect20`, positions are made relative to
+    /// HipCenter unless `--relative-to` names another joint (or `none`).
+    #[command(flatten)]
+    pub read: ReadArgs,
+}
+
+/// Arguments of `templates show`.
+#[derive(Debug, Args)]
+pub struct ShowArgs {
+    /// The pack.
+    #[arg(value_name = "PACK")]
+    pub pack: PathBuf,
+
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+
+    /// Also print every key point.
+    #[arg(long)]
+    pub features: bool,
+}
+
+/// Arguments of `templates segments`.
+#[derive(Debug, Args)]
+pub struct SegmentsArgs {
+    /// Per-frame labels: `seq_id,tstep_id,action_name` (mocap6's actions_per_tstep.csv).
+    #[arg(value_name = "LABELS")]
+    pub labels: PathBuf,
+
+    /// The motion file the manifest's lines name (written as given).
+    #[arg(long, value_name = "FILE")]
+    pub file: String,
+
+    /// Only this sequence (seq_id); frames count from its first row, as `--sequence` reads them.
+    #[arg(long, value_name = "ID")]
+    pub sequence: String,
+
+    /// Cut runs longer than this many frames into chunks of this many (0: whole runs).
+    #[arg(long, value_name = "FRAMES", default_value_t = 0)]
+    pub chunk: usize,
+
+    /// Write a truth file (`file,time_s,label`, a point at each segment's end) instead.
+    #[arg(long)]
+    pub truth: bool,
+
+    /// Frame rate for --truth times.
+    #[arg(long, value_name = "FPS", default_value_t = 10.0)]
+    pub fps: f64,
+}
+
+fn nonneg_f32(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("{s:?} is not a number >= 0")),
+    }
+}
+
+fn nonneg_f64(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("{s:?} is not a number >= 0")),
+    }
+}
+
+fn parse_override(s: &str) -> Result<(String, f32), String> {
+    let (l, v) = s
+        .rsplit_once('=')
+        .ok_or_else(|| format!("{s:?} is not LABEL=VALUE"))?;
+    let v = nonneg_f32(v)?;
+    if l.is_empty() {
+        return Err(format!("{s:?} has an empty label"));
+    }
+    Ok((l.to_string(), v))
+}
+
+/// Run a `templates` subcommand.
+///
+/// # Errors
+/// Reading, building, writing or a bad pack.
+pub fn run(c: &TemplatesCommand) -> Result<u8, Error> {
+    match c {
+        TemplatesCommand::Build(a) => run_build(a),
+        TemplatesCommand::Show(a) => run_show(a),
+        TemplatesCommand::Segments(a) => run_segments(a),
+    }
+}
+
+/// The reading flags with the Kinect default: positions relative to HipCenter.
+fn effective_read(r: &ReadArgs) -> ReadArgs {
+    let mut r = r.clone();
+    match r.relative_to.as_deref() {
+        Some("none") => r.relative_to = None,
+        None if r.layout == Layout::Kinect20 => r.relative_to = Some("HipCenter".into()),
+        _ => {}
+    }
+    r
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name().map_or_else(
+        || p.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// The examples of `templates build`, from a manifest or from truth points.
+pub fn examples(a: &BuildArgs) -> Result<Vec<Example>, Error> {
+    let read = effective_read(&a.read);
+    let mut out = Vec::new();
+    if let Some(m) = &a.manifest {
+        if !a.files.is_empty() {
+            return Err(Error::new(
+                "FILES are only read with --truth; --manifest names its own",
+            ));
+        }
+        for lc in manifest::read(m, &read.options())? {
+            let mut clip = lc.clip;
+            let name = format!(
+                "{}:{}-{}",
+                lc.entry.path.display(),
+                lc.entry.start,
+                lc.entry.end
+            );
+            if let Some(f) = read.fps {
+                clip.set_fps(f);
+            }
+            if let Some(j) = &read.relative_to {
+                clip.relative_to(j)
+                    .map_err(|e| Error::new(e).context(name.clone()))?;
+            }
+            out.push(Example {
+                label: lc.entry.label,
+                name,
+                clip,
+            });
+        }
+        return Ok(out);
+    }
+    let Some(truth_path) = &a.truth else {
+        return Err(Error::new("give --manifest or --truth"));
+    };
+    let truth = read_truth(truth_path)?;
+    for f in &a.files {
+        let base = file_name(f);
+        let points: Vec<_> = truth.iter().filter(|p| p.file == base).collect();
+        if points.is_empty() {
+            eprintln!(
+                "morphmatch: {}: no action point in {}; skipped",
+                f.display(),
+                truth_path.display()
+            );
+            continue;
+        }
+        let clip = read.read(f)?;
+        for p in points {
+            let Some((s, e)) = cut_around(&clip, p.time, a.before, a.after) else {
+                eprintln!(
+                    "morphmatch: {}: action point at {:.3} s is outside the recording; skipped",
+                    f.display(),
+                    p.time
+                );
+                continue;
+            };
+            let ex = clip
+                .range(s, e)
+                .map_err(|err| Error::new(err).context(f.display().to_string()))?;
+            out.push(Example {
+                label: p.label.clone(),
+                name: format!("{base}:{s}-{e}"),
+                clip: ex,
+            });
+        }
+    }
+    if out.is_empty() {
+        return Err(Error::new(format!(
+            "{}: no action point of the given files",
+            truth_path.display()
+        )));
+    }
+    Ok(out)
+}
+
+fn run_build(a: &BuildArgs) -> Result<u8, Error> {
+    let ex = examples(a)?;
+    let first = &ex[0].clip;
+    let all_linear = first.kinds().iter().all(|&k| k == JointKind::Linear);
+    let epsilon = a.epsilon.unwrap_or(if all_linear {
+        LINEAR_EPSILON
+    } else {
+        DEFAULT_EPSILON
+    });
+    let lambda = a.lambda.unwrap_or(if all_linear {
+        LINEAR_LAMBDA
+    } else {
+        DEFAULT_LAMBDA
+    });
+    let w = match &a.weights {
+        Some(p) => weights::read_weights_file(p, first.joint_names())?,
+        None => weights::weights(
+            first.joint_names(),
+            a.weighting.unwrap_or(weights::DEFAULT_WEIGHTING),
+        ),
+    };
+    let settings = Settings {
+        epsilon,
+        lambda,
+        per_label: a.per_label as usize,
+        k: a.k,
+        overrides: a.threshold.iter().cloned().collect::<BTreeMap<_, _>>(),
+        weights: w,
+    };
+    let built = build(&ex, &settings)?;
+    std::fs::write(&a.output, &built.bytes)
+        .map_err(|e| Error::new(e).context(a.output.display().to_string()))?;
+    let stdout = io::stdout();
+    let mut out = io::BufWriter::new(stdout.lock());
+    if a.json {
+        writeln!(out, "{}", build_json(&built, &settings, &a.output))?;
+    } else {
+        print_build(&mut out, &built, &settings, &a.output)?;
+    }
+    out.flush()?;
+    Ok(EXIT_OK)
+}
+
+fn cal_json(c: &Calibration) -> serde_json::Value {
+    let num = |v: f64| {
+        if v.is_finite() {
+            serde_json::json!(v)
+        } else {
+            serde_json::Value::Null
+        }
+    };
+    serde_json::json!({
+        "within": {"n": c.within.n, "mean": num(c.within.mean), "sd": num(c.within.sd)},
+        "between": {"n": c.between.n, "min": num(c.between.min), "mean": num(c.between.mean)},
+        "threshold": c.threshold,
+        "overridden": c.overridden,
+        "between_below": c.between_below,
+        "within_above": c.within_above,
+    })
+}
+
+fn build_json(b: &Built, s: &Settings, path: &Path) -> serde_json::Value {
+    serde_json::json!({
+        "pack": path.display().to_string(),
+        "bytes": b.bytes.len(),
+        "examples": b.examples,
+        "fps": b.fps,
+        "epsilon": s.epsilon,
+        "lambda": s.lambda,
+        "k": s.k,
+        "spring_metric": "dtw-proxy",
+        "templates": b.templates.iter().map(|t| serde_json::json!({
+            "label": t.label,
+            "example": t.example,
+            "label_examples": t.label_examples,
+            "frames": t.frames,
+            "key_points": t.key_points.iter().sum::<usize>(),
+            "emd": cal_json(&t.emd),
+            "spring": cal_json(&t.spring),
+        })).collect::<Vec<_>>(),
+    })
+}
+
+fn print_build(out: &mut impl Write, b: &Built, s: &Settings, path: &Path) -> io::Result<()> {
+    writeln!(
+        out,
+        "{}: {} templates from {} examples, {} bytes (fps {:.2}, epsilon {}, lambda {}, threshold = mean + {} sd of within)",
+        path.display(),
+        b.templates.len(),
+        b.examples,
+        b.bytes.len(),
+        b.fps,
+        s.epsilon,
+        s.lambda,
+        s.k
+    )?;
+    writeln!(
+        out,
+        "{:<18} {:>4} {:>6} {:>10} {:>9} {:>10} {:>10} {:>10} {:>9} {:>9}",
+        "label",
+        "n",
+        "frames",
+        "within",
+        "sd",
+        "betw min",
+        "betw mean",
+        "threshold",
+        "betw<=thr",
+        "within>thr"
+    )?;
+    let row = |out: &mut dyn Write, name: &str, n: usize, frames: u32, c: &Calibration| {
+        writeln!(
+            out,
+            "{:<18} {:>4} {:>6} {:>10.3} {:>9.3} {:>10.3} {:>10.3} {:>10.3}{} {:>8.1}% {:>8.1}%",
+            name,
+            n,
+            frames,
+            c.within.mean,
+            c.within.sd,
+            c.between.min,
+            c.between.mean,
+            c.threshold,
+            if c.overridden { "*" } else { " " },
+            100.0 * c.between_below,
+            100.0 * c.within_above
+        )
+    };
+    writeln!(out, "EMD (motion distance, paper eq. 1):")?;
+    for t in &b.templates {
+        row(out, &t.label, t.label_examples, t.frames, &t.emd)?;
+    }
+    writeln!(
+        out,
+        "SPRING threshold (proxy: the core's DTW between whole examples; the core has no SPRING yet):"
+    )?;
+    for t in &b.templates {
+        row(out, &t.label, t.label_examples, t.frames, &t.spring)?;
+    }
+    let mean = |f: &dyn Fn(&Calibration) -> f64| {
+        b.templates.iter().map(|t| f(&t.emd)).sum::<f64>() / b.templates.len().max(1) as f64
+    };
+    writeln!(
+        out,
+        "EMD macro: {:.1}% of between-label distances at or under the threshold, {:.1}% of within-label above (* = --threshold)",
+        100.0 * mean(&|c| c.between_below),
+        100.0 * mean(&|c| c.within_above)
+    )
+}
+
+fn run_show(a: &ShowArgs) -> Result<u8, Error> {
+    let name = a.pack.display().to_string();
+    let bytes = std::fs::read(&a.pack).map_err(|e| Error::new(e).context(name.clone()))?;
+    let header = validate(&bytes).map_err(|e| Error::new(e).context(name.clone()))?;
+    if header.templates as usize > MAX_TEMPLATES {
+        return Err(Error::new(format!(
+            "{} templates: this build shows at most {MAX_TEMPLATES}",
+            header.templates
+        ))
+        .context(name));
+    }
+    let pack = Box::new(
+        Pack::<MAX_TEMPLATES>::parse(&bytes).map_err(|e| Error::new(e).context(name.clone()))?,
+    );
+    let stdout = io::stdout();
+    let mut out = io::BufWriter::new(stdout.lock());
+    let joints: Vec<_> = (0..pack.joints()).filter_map(|j| pack.joint(j)).collect();
+    let mut buf = Vec::new();
+    let mut feats = |t: &morphmatch_core::pack::TemplateView<'_>, j: usize| -> Vec<Feature> {
+        buf.resize(t.key_points(j).unwrap_or(0), Feature::default());
+        let n = t.features(j, &mut buf).unwrap_or(0);
+        buf[..n].to_vec()
+    };
+    if a.json {
+        let templates: Vec<_> = (0..pack.templates())
+            .filter_map(|k| pack.template(k))
+            .map(|t| {
+                let mut v = serde_json::json!({
+                    "label": t.label(),
+                    "threshold": t.threshold(),
+                    "spring_threshold": t.spring_threshold(),
+                    "frames": t.frames(),
+                    "key_points": (0..pack.joints()).map(|j| t.key_points(j).unwrap_or(0)).collect::<Vec<_>>(),
+                    "spring_frames": t.spring_frames(),
+                });
+                if a.features {
+                    v["features"] = (0..pack.joints())
+                        .map(|j| feats(&t, j).iter().map(|f| [f.p[0], f.p[1], f.p[2], f.t, f.m]).collect::<Vec<_>>())
+                        .collect::<Vec<_>>()
+                        .into();
+                }
+                v
+            })
+            .collect();
+        let v = serde_json::json!({
+            "pack": name,
+            "bytes": bytes.len(),
+            "version": morphmatch_core::pack::VERSION,
+            "lambda": pack.lambda(),
+            "epsilon": pack.epsilon(),
+            "fps": pack.fps(),
+            "joints": joints.iter().map(|j| serde_json::json!({
+                "name": j.name, "kind": kind_name(j.kind), "weight": j.weight,
+            })).collect::<Vec<_>>(),
+            "templates": templates,
+        });
+        writeln!(out, "{v}")?;
+    } else {
+        writeln!(
+            out,
+            "{name}: template pack v{}, {} bytes, {} joints, {} templates, lambda {}, epsilon {}, fps {}",
+            morphmatch_core::pack::VERSION,
+            bytes.len(),
+            pack.joints(),
+            pack.templates(),
+            pack.lambda(),
+            pack.epsilon(),
+            pack.fps()
+        )?;
+        writeln!(out, "joints:")?;
+        for (j, info) in joints.iter().enumerate() {
+            writeln!(
+                out,
+                "  {j:>3} {:<20} {:<6} weight {}",
+                info.name,
+                kind_name(info.kind),
+                info.weight
+            )?;
+        }
+        writeln!(out, "templates:")?;
+        for k in 0..pack.templates() {
+            let Some(t) = pack.template(k) else { continue };
+            let counts: Vec<String> = (0..pack.joints())
+                .map(|j| t.key_points(j).unwrap_or(0).to_string())
+                .collect();
+            writeln!(
+                out,
+                "  {k:>3} {:<18} threshold {:.4}  spring {:.4}  frames {}  spring frames {}  key points {}",
+                t.label(),
+                t.threshold(),
+                t.spring_threshold(),
+                t.frames(),
+                t.spring_frames(),
+                counts.join(" ")
+            )?;
+            if a.features {
+                for (j, info) in joints.iter().enumerate() {
+                    for f in feats(&t, j) {
+                        writeln!(
+                            out,
+                            "      {:<16} t {:.4}  m {:.4}  p {} {} {}",
+                            info.name, f.t, f.m, f.p[0], f.p[1], f.p[2]
+                        )?;
+                    }
+                }
+            }
+        }
+    }
+    out.flush()?;
+    Ok(EXIT_OK)
+}
+
+fn run_segments(a: &SegmentsArgs) -> Result<u8, Error> {
+    let name = a.labels.display().to_string();
+    let text =
+        std::fs::read_to_string(&a.labels).map_err(|e| Error::new(e).context(name.clone()))?;
+    let mut labels = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let l = line.trim_end_matches('\r');
+        if l.trim().is_empty() || (k == 0 && l.starts_with("seq_id")) {
+            continue;
+        }
+        let f: Vec<&str> = l.split(',').collect();
+        if f.len() != 3 {
+            return Err(
+                Error::new(format!("expected seq_id,tstep_id,action_name, found {l:?}"))
+                    .context(format!("{name}:{}:1", k + 1)),
+            );
+        }
+        if f[0].trim() == a.sequence {
+            labels.push(f[2].trim().to_string());
+        }
+    }
+    if labels.is_empty() {
+        return Err(Error::new(format!("no row of sequence {:?}", a.sequence)).context(name));
+    }
+    let stdout = io::stdout();
+    let mut out = io::BufWriter::new(stdout.lock());
+    if a.truth {
+        writeln!(out, "file,time_s,label")?;
+    } else {
+        writeln!(out, "file,start_frame,end_frame,label")?;
+    }
+    for (s, e, l) in label_runs(&labels, a.chunk) {
+        if a.truth {
+            writeln!(out, "{},{:.4},{l}", a.file, (e - 1) as f64 / a.fps)?;
+        } else {
+            writeln!(out, "{},{s},{e},{l}", a.file)?;
+        }
+    }
+    out.flush()?;
+    Ok(EXIT_OK)
+}

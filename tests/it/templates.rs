@@ -1,0 +1,287 @@
+//! `templates build` and `templates show`: packs from a manifest over the bundled clips and from
+//! MSRC-12 action points, what `show` prints, and a corrupted pack's error.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_morphmatch"))
+}
+
+fn shared(rel: &str) -> PathBuf {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data")).join(rel)
+}
+
+fn demo(rel: &str) -> PathBuf {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/cmu-demo")).join(rel)
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mm-templates-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "exit {:?}: {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout.clone()).unwrap()
+}
+
+fn json(out: &Output) -> serde_json::Value {
+    serde_json::from_str(&ok(out)).unwrap()
+}
+
+/// A manifest of two walks, two runs and two jumps of the bundled clips.
+fn demo_manifest() -> PathBuf {
+    let m = tmp("demo.csv");
+    let rows = [
+        ("07_01.bvh", 0, 150, "walk"),
+        ("08_01.bvh", 0, 150, "walk"),
+        ("09_01.bvh", 0, 140, "run"),
+        ("09_02.bvh", 0, 130, "run"),
+        ("02_04.bvh", 0, 240, "jump"),
+        ("02_04.bvh", 240, 480, "jump"),
+    ];
+    let mut text = String::from("file,start_frame,end_frame,label\n");
+    for (f, s, e, l) in rows {
+        text.push_str(&format!("{},{s},{e},{l}\n", demo(f).display()));
+    }
+    std::fs::write(&m, text).unwrap();
+    m
+}
+
+#[test]
+fn build_from_a_manifest_then_show_it() {
+    let pack = tmp("demo.mmpk");
+    let built = json(
+        &bin()
+            .args(["templates", "build", "--json", "--manifest"])
+            .arg(demo_manifest())
+            .arg("-o")
+            .arg(&pack)
+            .args(["--threshold", "run=123.5"])
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(built["examples"], 6);
+    let t = built["templates"].as_array().unwrap();
+    let labels: Vec<&str> = t.iter().map(|t| t["label"].as_str().unwrap()).collect();
+    assert_eq!(labels, ["jump", "run", "walk"]);
+    assert_eq!(t[1]["emd"]["threshold"], 123.5);
+    assert_eq!(t[1]["emd"]["overridden"], true);
+    // Two examples a label: the threshold is the one within distance (sigma 0).
+    let w = &t[2]["emd"];
+    assert_eq!(
+        w["threshold"].as_f64().unwrap() as f32,
+        w["within"]["mean"].as_f64().unwrap() as f32
+    );
+    assert!(t[0]["spring"]["threshold"].as_f64().unwrap() > 0.0);
+
+    let shown = json(
+        &bin()
+            .args(["templates", "show", "--json"])
+            .arg(&pack)
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(shown["version"], 1);
+    assert_eq!(shown["fps"].as_f64().unwrap().round(), 120.0);
+    assert_eq!(shown["epsilon"], 10.0);
+    assert_eq!(shown["lambda"], 128.0);
+    let joints = shown["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), 31);
+    assert_eq!(joints[0]["name"], "Hips");
+    assert_eq!(joints[0]["kind"], "angle");
+    let st = shown["templates"].as_array().unwrap();
+    assert_eq!(st.len(), 3);
+    for (s, b) in st.iter().zip(t) {
+        assert_eq!(s["label"], b["label"]);
+        assert_eq!(s["threshold"], b["emd"]["threshold"]);
+        assert_eq!(s["frames"], b["frames"]);
+        let kp: u64 = s["key_points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_u64().unwrap())
+            .sum();
+        assert_eq!(kp, b["key_points"].as_u64().unwrap());
+        assert_eq!(s["spring_frames"], b["frames"]);
+    }
+    let text = ok(&bin()
+        .args(["templates", "show"])
+        .arg(&pack)
+        .output()
+        .unwrap());
+    assert!(text.contains("template pack v1"), "{text}");
+    assert!(text.contains("31 joints, 3 templates"), "{text}");
+    assert!(
+        text.contains("RightHand") && text.contains("threshold 123.5000"),
+        "{text}"
+    );
+    let table = ok(&bin()
+        .args(["templates", "build", "--manifest"])
+        .arg(demo_manifest())
+        .arg("-o")
+        .arg(&pack)
+        .output()
+        .unwrap());
+    assert!(
+        table.contains("3 templates from 6 examples") && table.contains("betw<=thr"),
+        "{table}"
+    );
+}
+
+#[test]
+fn build_from_msrc12_action_points_of_two_recordings() {
+    let dir = shared("msrc12/data");
+    let pack = tmp("msrc.mmpk");
+    let built = json(
+        &bin()
+            .args([
+                "templates",
+                "build",
+                "--json",
+                "--layout",
+                "kinect20",
+                "--truth",
+            ])
+            .arg(shared("msrc12/truth.csv"))
+            .arg(dir.join("P1_1_1_p06.csv"))
+            .arg(dir.join("P1_1_2_p06.csv"))
+            .arg("-o")
+            .arg(&pack)
+            .output()
+            .unwrap(),
+    );
+    let t = built["templates"].as_array().unwrap();
+    let labels: Vec<&str> = t.iter().map(|t| t["label"].as_str().unwrap()).collect();
+    assert_eq!(labels, ["G1", "G2"]);
+    // About ten repetitions a recording, each an example.
+    for x in t {
+        let n = x["label_examples"].as_u64().unwrap();
+        assert!((8..=14).contains(&n), "{x}");
+        assert_eq!(x["emd"]["within"]["n"].as_u64().unwrap(), n - 1);
+        assert_eq!(
+            x["emd"]["between"]["n"].as_u64().unwrap() as usize,
+            built["examples"].as_u64().unwrap() as usize - n as usize
+        );
+        // 1.75 s of a 30 Hz recording.
+        let f = x["frames"].as_u64().unwrap();
+        assert!((45..=56).contains(&f), "{x}");
+    }
+    // Positions in metres: the linear defaults, positions relative to HipCenter.
+    assert_eq!(built["epsilon"].as_f64().unwrap() as f32, 0.03);
+    assert_eq!(built["lambda"], 1.0);
+    let shown = json(
+        &bin()
+            .args(["templates", "show", "--json"])
+            .arg(&pack)
+            .output()
+            .unwrap(),
+    );
+    let joints = shown["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), 20);
+    assert!(joints.iter().all(|j| j["kind"] == "linear"));
+    // HipCenter is the reference: constant zero, one or two key points.
+    let hip = shown["templates"][0]["key_points"][0].as_u64().unwrap();
+    assert!(hip <= 2, "{shown}");
+}
+
+#[test]
+fn a_corrupted_pack_is_a_clear_error() {
+    let pack = tmp("corrupt.mmpk");
+    ok(&bin()
+        .args(["templates", "build", "--manifest"])
+        .arg(demo_manifest())
+        .arg("-o")
+        .arg(&pack)
+        .output()
+        .unwrap());
+    let mut bytes = std::fs::read(&pack).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 0x40;
+    std::fs::write(&pack, &bytes).unwrap();
+    let out = bin()
+        .args(["templates", "show"])
+        .arg(&pack)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let e = String::from_utf8(out.stderr).unwrap();
+    let prefix = format!(
+        "morphmatch: {}: checksum mismatch: stored 0x",
+        pack.display()
+    );
+    assert!(
+        e.starts_with(&prefix) && e.ends_with("(corrupt or truncated)\n"),
+        "{e}"
+    );
+    std::fs::write(&pack, &bytes[..10]).unwrap();
+    let out = bin()
+        .args(["templates", "show"])
+        .arg(&pack)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::write(&pack, b"PK\x03\x04 not a pack").unwrap();
+    let out = bin()
+        .args(["templates", "show"])
+        .arg(&pack)
+        .output()
+        .unwrap();
+    let e = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(
+        e,
+        format!(
+            "morphmatch: {}: not a template pack (magic is not MMPK)\n",
+            pack.display()
+        )
+    );
+}
+
+#[test]
+fn bad_arguments_are_refused() {
+    let out = bin()
+        .args(["templates", "build", "-o", "x.mmpk"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = bin()
+        .args(["templates", "build", "--manifest"])
+        .arg(demo_manifest())
+        .args(["-o", "x.mmpk", "--threshold", "nolabel=3"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let e = String::from_utf8(out.stderr).unwrap();
+    assert!(e.contains("no example has label \"nolabel\""), "{e}");
+}
+
+#[test]
+fn segments_turn_mocap6_frame_labels_into_a_manifest() {
+    let out = bin()
+        .args([
+            "templates",
+            "segments",
+            "--sequence",
+            "0",
+            "--chunk",
+            "20",
+            "--file",
+            "s.csv",
+        ])
+        .arg(shared("mocap6/actions_per_tstep.csv"))
+        .output()
+        .unwrap();
+    let text = ok(&out);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "file,start_frame,end_frame,label");
+    assert_eq!(lines[1], "s.csv,0,20,JumpJack");
+    assert_eq!(lines[2], "s.csv,20,38,JumpJack");
+    assert!(lines.iter().any(|l| l.ends_with(",Squat")));
+}

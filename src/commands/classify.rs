@@ -12,9 +12,12 @@
 //! longest one's length (equal-length sets are unchanged), and `--frames` applies to manifests
 //! only. EMD needs a Douglas-Peucker tolerance and a time scale in the data's units, where the
 //! paper's 10 degrees and 128 mean nothing: by default epsilon is `--epsilon-std` times the
-//! training values' pooled standard deviation, and lambda `--lambda-std` times that deviation
-//! times the series length (so one frame of time weighs `lambda-std` deviations... over the
-//! length: `lambda · dt` with `dt = 1/length`). `--epsilon` and `--lambda` set them directly.
+//! training values' pooled standard deviation (0.2), and lambda `--lambda-std` times that
+//! deviation times the series length (0.03): time `t` runs over [0, 1], so one frame of time
+//! then costs 0.03 deviations in the ground distance (paper eq. 3), as a frame costs one degree
+//! in the paper's setting. Both defaults were chosen by a sweep of leave-one-out accuracy on
+//! UWave X (first 300 series) and GesturePebbleZ1 (README). `--epsilon` and `--lambda` set the
+//! values directly.
 
 use std::io::{self, Write};
 use std::path::PathBuf;
@@ -90,9 +93,9 @@ pub struct ClassifyArgs {
 }
 
 /// The default `--epsilon-std` (measured on the UCR gesture sets; see the README).
-pub const DEFAULT_EPSILON_STD: f32 = 0.1;
+pub const DEFAULT_EPSILON_STD: f32 = 0.2;
 /// The default `--lambda-std` (measured on the UCR gesture sets; see the README).
-pub const DEFAULT_LAMBDA_STD: f32 = 0.1;
+pub const DEFAULT_LAMBDA_STD: f32 = 0.03;
 
 /// A labelled set read for classification.
 #[derive(Debug)]
@@ -255,7 +258,7 @@ pub fn run(a: &ClassifyArgs) -> Result<u8, Error> {
         )?;
         writeln!(
             out,
-            "{computed} distances computed, {skipped} skipped by lower bounds; {:.2} s (+{:.2} s preparing)",
+            "{computed} distances computed, {skipped} skipped (lower bound or early abandoning); {:.2} s (+{:.2} s preparing)",
             classify_s, prepare_s
         )?;
         writeln!(out, "confusion (rows: true class, columns: predicted):")?;

@@ -284,7 +284,7 @@ fn write_hits(
     } else {
         writeln!(
             out,
-            "{qname}: {} nearest of {} by {} ({} computed, {} skipped by lower bounds; {:.1} ms)",
+            "{qname}: {} nearest of {} by {} ({} computed, {} skipped by a lower bound or abandoned; {:.1} ms)",
             hits.len(),
             db.len(),
             a.metric,

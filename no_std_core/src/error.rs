@@ -527,3 +527,48 @@ impl fmt::Display for EmitError {
 }
 
 impl core::error::Error for EmitError {}
+
+/// Errors of SPRING, streaming subsequence DTW ([`crate::spring`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum SpringError {
+    /// The template has no frames.
+    EmptyTemplate,
+    /// The template has more frames than the state's capacity.
+    CapacityExceeded {
+        /// The capacity in template frames.
+        capacity: usize,
+    },
+    /// The threshold is NaN or negative.
+    BadThreshold,
+    /// A frame distance was NaN, negative or infinite; the frame was not taken in.
+    BadDistance {
+        /// The template frame whose distance was bad.
+        frame: usize,
+    },
+    /// A frame or the template does not have the metric's joint count.
+    JointCountMismatch,
+    /// The frame metric is unusable (no joints, a bad weight).
+    BadMetric,
+}
+
+impl fmt::Display for SpringError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SpringError::EmptyTemplate => f.write_str("template has no frames"),
+            SpringError::CapacityExceeded { capacity } => {
+                write!(f, "capacity exceeded: more than {capacity} template frames")
+            }
+            SpringError::BadThreshold => f.write_str("threshold is NaN or negative"),
+            SpringError::BadDistance { frame } => {
+                write!(f, "bad frame distance to template frame {frame}")
+            }
+            SpringError::JointCountMismatch => {
+                f.write_str("frame and template joint counts differ from the metric's")
+            }
+            SpringError::BadMetric => f.write_str("unusable frame metric"),
+        }
+    }
+}
+
+impl core::error::Error for SpringError {}

@@ -27,6 +27,7 @@
 //! - [`distance`]: the motion distance (eq. 1), lower bounds and early abandoning.
 //! - [`dtw`]: the DTW baseline over whole frames: Sakoe-Chiba band, early abandoning, LB_Keogh.
 //! - [`scaling`]: the Uniform Scaling baseline (Keogh et al., VLDB 2004) and its lower bound.
+//! - [`spring`]: SPRING, streaming subsequence DTW (Sakurai et al., ICDE 2007), O(m) a frame.
 //! - [`pack`]: the template pack, a versioned, checksummed binary format (nom parser, emitter).
 //! - [`error`]: the error enums.
 //!
@@ -48,9 +49,10 @@ pub mod motion;
 pub mod pack;
 pub mod scaling;
 pub mod simplify;
+pub mod spring;
 
 pub use distance::{Distance, JointMetric};
 pub use dtw::{Envelope, FrameMetric};
 pub use emd::{EmdSolver, Ground};
-pub use error::{DistanceError, DtwError, EmdError, SimplifyError};
+pub use error::{DistanceError, DtwError, EmdError, SimplifyError, SpringError};
 pub use motion::{Feature, Instant, JointKind, Sample};

@@ -423,6 +423,23 @@ impl Matcher {
         c: &Prepared,
         bound: f32,
     ) -> Result<Outcome, Error> {
+        self.distance_in(space, q, c, bound, None)
+    }
+
+    /// As [`Matcher::distance`], with the query's envelope built once for a whole scan
+    /// ([`QueryBounds`]): DTW then bounds each candidate against it instead of building the
+    /// candidate's envelope (DTW is symmetric, so either side's envelope bounds it).
+    ///
+    /// # Errors
+    /// As [`Matcher::distance`].
+    pub fn distance_in(
+        &mut self,
+        space: &Space,
+        q: &Prepared,
+        c: &Prepared,
+        bound: f32,
+        query_envelope: Option<&QueryEnvelope>,
+    ) -> Result<Outcome, Error> {
         match (space.metric, q, c) {
             (Metric::Emd, Prepared::Features(a), Prepared::Features(b)) => {
                 match self.comparer.distance(a, b, &space.weights, bound)? {
@@ -447,7 +464,7 @@ impl Matcher {
                 Ok(euclidean(a, b, space, bound))
             }
             (Metric::Dtw, Prepared::Frames { .. }, Prepared::Frames { .. }) => {
-                baselines::dtw(space, q, c, bound, &mut self.scratch)
+                baselines::dtw(space, q, c, bound, query_envelope, &mut self.scratch)
             }
             (Metric::Us, Prepared::Frames { .. }, Prepared::Frames { .. }) => {
                 baselines::us(space, q, c, bound, &mut self.scratch)
@@ -468,6 +485,58 @@ impl Matcher {
             Outcome::Exact(d) => Ok(d),
             Outcome::Pruned => Err(Error::new("a comparison without a bound was pruned")),
         }
+    }
+}
+
+/// Storage for a query's DTW envelope, kept for one scan of a database.
+#[derive(Debug, Default)]
+pub struct QueryBounds {
+    upper: Vec<Sample>,
+    lower: Vec<Sample>,
+    deque: Vec<usize>,
+}
+
+/// A query's LB_Keogh envelope for candidates of its own length (DTW only).
+#[derive(Debug, Clone, Copy)]
+pub struct QueryEnvelope<'a>(morphmatch_core::dtw::Envelope<'a>);
+
+impl QueryBounds {
+    /// Storage for one query's envelope.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The query's envelope under `space`, when the metric is DTW (`None` otherwise).
+    ///
+    /// # Errors
+    /// The core's error for a malformed item.
+    pub fn envelope<'a>(
+        &'a mut self,
+        space: &Space,
+        q: &Prepared,
+    ) -> Result<Option<QueryEnvelope<'a>>, Error> {
+        use morphmatch_core::dtw::{band_radius, Envelope, FrameMetric};
+        let (Metric::Dtw, Prepared::Frames { data, frames }) = (space.metric, q) else {
+            return Ok(None);
+        };
+        let metric = FrameMetric::new(&space.weights, &space.kinds);
+        let radius = band_radius(*frames, space.protocol.band);
+        let len = frames * space.joints();
+        self.upper.resize(len, [0.0; 3]);
+        self.lower.resize(len, [0.0; 3]);
+        self.deque
+            .resize(Envelope::deque_len(*frames, *frames, radius), 0);
+        let env = Envelope::build(
+            data,
+            &metric,
+            radius,
+            *frames,
+            &mut self.upper,
+            &mut self.lower,
+            &mut self.deque,
+        )
+        .map_err(Error::new)?;
+        Ok(Some(QueryEnvelope(env)))
     }
 }
 
@@ -496,7 +565,7 @@ mod baselines {
     use morphmatch_core::scaling::{self, uniform_scaling, us_lower_bound};
     use morphmatch_core::Sample;
 
-    use super::{Outcome, Prepared, Space};
+    use super::{Outcome, Prepared, QueryEnvelope, Space};
     use crate::cli::Error;
 
     /// Whether the core's `dtw` and `scaling` modules are wired in.
@@ -525,12 +594,18 @@ mod baselines {
         q: &Prepared,
         c: &Prepared,
         bound: f32,
+        qenv: Option<&QueryEnvelope>,
         s: &mut Scratch,
     ) -> Result<Outcome, Error> {
         let metric = FrameMetric::new(&space.weights, &space.kinds);
         let ((a, n), (b, m)) = (frames(q), frames(c));
         let radius = band_radius(n.max(m), space.protocol.band);
-        if bound.is_finite() {
+        let same = qenv.filter(|e| e.0.frames() == m && n == m);
+        if let (true, Some(e)) = (bound.is_finite(), same) {
+            if lb_keogh(b, &e.0, &metric).map_err(Error::new)? > bound {
+                return Ok(Outcome::Pruned);
+            }
+        } else if bound.is_finite() {
             let len = n * space.joints();
             s.upper.resize(len, [0.0; 3]);
             s.lower.resize(len, [0.0; 3]);

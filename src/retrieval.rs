@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use crate::cli::Error;
 use crate::formats::ReadOptions;
 use crate::manifest;
-use crate::metric::{Matcher, Outcome, Prepared, Space};
+use crate::metric::{Matcher, Outcome, Prepared, QueryBounds, Space};
 use crate::motion::Clip;
 
 /// A database clip.
@@ -138,6 +138,13 @@ pub fn knn(
     if k == 0 {
         return Ok((best, stats));
     }
+    // DTW: the query's envelope, built once for the scan.
+    let mut qb = QueryBounds::new();
+    let qenv = if prune {
+        qb.envelope(space, query)?
+    } else {
+        None
+    };
     for (i, c) in items.iter().enumerate() {
         if Some(i) == exclude {
             continue;
@@ -148,7 +155,7 @@ pub fn knn(
             f32::INFINITY
         };
         let d = match matcher
-            .distance(space, query, c, bound)
+            .distance_in(space, query, c, bound, qenv.as_ref())
             .map_err(|e| e.context(format!("candidate {i}")))?
         {
             Outcome::Exact(d) => d,

@@ -29,17 +29,19 @@
 //! separation figures: the share of between distances at or under the threshold (would fire on
 //! the wrong gesture) and of within distances above it (would miss).
 //!
-//! The SPRING threshold follows the same rule over DTW distances: the core has no SPRING yet, so
-//! the proxy is the core's DTW ([`morphmatch_core::dtw::dtw`], unconstrained band) between the
-//! template's and the examples' raw frames at the pack's frame rate; SPRING's subsequence DTW of
-//! the template inside a stream is at most that whole-to-whole DTW.
+//! The SPRING threshold follows the same rule over SPRING distances: the core's
+//! [`Spring`] (subsequence DTW, Sakurai et al., ICDE 2007) runs the template's raw frames over
+//! each example's frames at the pack's frame rate, as it would over a stream, and the distance is
+//! the best subsequence's (the least of the matches it reports with no threshold).
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use morphmatch_core::dtw::{dtw, FrameMetric};
+use morphmatch_core::dtw::FrameMetric;
+use morphmatch_core::error::SpringError;
 use morphmatch_core::motion::{JointKind, Sample};
 use morphmatch_core::pack::{JointSpec, PackParts, TemplateSpec};
+use morphmatch_core::spring::Spring;
 use morphmatch_core::Feature;
 
 use crate::cli::Error;
@@ -50,12 +52,14 @@ use crate::motion::Clip;
 pub const MAX_TEMPLATES: usize = 1024;
 
 /// Tolerance for position joints (metres, as Kinect gives them) when every joint is linear:
-/// about 3 cm keeps a hand's arc (tens of cm) in a handful of key points.
-pub const LINEAR_EPSILON: f32 = 0.03;
+/// 5 cm keeps a hand's arc (tens of cm) in a handful of key points. Chosen on MSRC-12 p01-p03
+/// (README, "Templates"): 0.01, 0.03, 0.05 and 0.1 gave template AUCs within 0.01 of each other.
+pub const LINEAR_EPSILON: f32 = 0.05;
 
-/// Time scale for all-linear (metre) data: lambda 1 makes a shift of a tenth of the example cost
-/// as much as 10 cm, the scale of the paper's 128 against tens of degrees.
-pub const LINEAR_LAMBDA: f32 = 1.0;
+/// Time scale for all-linear (metre) data: lambda 0.3 makes a shift of a third of the example
+/// cost as much as 10 cm. On MSRC-12 p01-p03, 0.1 and 0.3 separated labels best (AUC 0.914),
+/// 1 slightly less (0.907), 3 and 10 clearly less (more between distances under threshold).
+pub const LINEAR_LAMBDA: f32 = 0.3;
 
 /// A labelled example clip.
 #[derive(Debug, Clone)]
@@ -231,6 +235,10 @@ pub struct Calibration {
     pub between_below: f64,
     /// Share of within distances above the threshold.
     pub within_above: f64,
+    /// The chance that a within distance is below a between distance (ties count half): the
+    /// area under the ROC curve of this template as a detector, whatever the threshold; NaN
+    /// without both kinds of distance.
+    pub auc: f64,
 }
 
 /// What was built for one template.
@@ -248,7 +256,7 @@ pub struct TemplateReport {
     pub key_points: Vec<usize>,
     /// EMD calibration.
     pub emd: Calibration,
-    /// DTW (SPRING proxy) calibration.
+    /// SPRING (subsequence DTW) calibration.
     pub spring: Calibration,
 }
 
@@ -263,6 +271,31 @@ pub struct Built {
     pub fps: f32,
     /// Examples used.
     pub examples: usize,
+}
+
+/// The longest template SPRING calibrates (frames); its state is 24 bytes a frame.
+pub const SPRING_FRAMES: usize = 16384;
+
+/// The SPRING distance of template `t` in example `e`: the best subsequence of `e` under DTW
+/// against all of `t` (the least match SPRING reports with no threshold).
+fn spring_distance(
+    state: &mut Spring<SPRING_FRAMES>,
+    t: &Prepared,
+    e: &Prepared,
+    metric: &FrameMetric<'_>,
+) -> Result<f32, SpringError> {
+    *state = Spring::new(t.frame_count as usize, f32::INFINITY)?;
+    let j = metric.weights.len().max(1);
+    let mut best = f32::INFINITY;
+    for frame in e.frames.chunks(j) {
+        if let Some(m) = state.push(frame, &t.frames, metric)? {
+            best = best.min(m.distance);
+        }
+    }
+    if let Some(m) = state.finish() {
+        best = best.min(m.distance);
+    }
+    Ok(best)
 }
 
 /// An example prepared for distances: features and frame-major raw frames at the pack's rate.
@@ -293,15 +326,19 @@ where
             .zip(out.chunks_mut(chunk))
             .map(|(p, o)| {
                 let (init, f) = (&init, &f);
-                s.spawn(move || -> Result<(), Error> {
-                    let mut state = init();
-                    for (&(i, j), slot) in p.iter().zip(o.iter_mut()) {
-                        *slot = f(&mut state, i, j)?;
-                    }
-                    Ok(())
-                })
+                // A SPRING state of SPRING_FRAMES is built on the worker's stack before it is
+                // boxed (several copies of it in a debug build): room for them.
+                std::thread::Builder::new()
+                    .stack_size(64 << 20)
+                    .spawn_scoped(s, move || -> Result<(), Error> {
+                        let mut state = init();
+                        for (&(i, j), slot) in p.iter().zip(o.iter_mut()) {
+                            *slot = f(&mut state, i, j)?;
+                        }
+                        Ok(())
+                    })
             })
-            .collect();
+            .collect::<Result<Vec<_>, _>>()?;
         handles.into_iter().try_for_each(|h| {
             h.join()
                 .unwrap_or_else(|_| Err(Error::new("a distance worker panicked")))
@@ -344,7 +381,28 @@ fn calibrate(within: &[f32], between: &[f32], k: f32, over: Option<f32>) -> Cali
         overridden: over.is_some(),
         between_below: share(between, &|x| x <= threshold),
         within_above: share(within, &|x| x > threshold),
+        auc: auc(within, between),
     }
+}
+
+/// `P(w < b) + P(w = b) / 2` over all pairs (Mann-Whitney U over n m).
+fn auc(within: &[f32], between: &[f32]) -> f64 {
+    if within.is_empty() || between.is_empty() {
+        return f64::NAN;
+    }
+    let mut u = 0.0f64;
+    for &w in within {
+        for &b in between {
+            u += if w < b {
+                1.0
+            } else if w == b {
+                0.5
+            } else {
+                0.0
+            };
+        }
+    }
+    u / (within.len() * between.len()) as f64
 }
 
 /// Build a pack from `examples` (all with the same joints, names and kinds).
@@ -467,7 +525,7 @@ pub fn build(examples: &[Example], s: &Settings) -> Result<Built, Error> {
         })
         .collect();
     let between = emd_of(&between_pairs)?;
-    // DTW rows, the SPRING proxy: template to its within examples and to every other label's.
+    // SPRING rows: each template run over its within examples and every other label's.
     let kinds_ref = &kinds;
     let metric = FrameMetric::new(&s.weights, kinds_ref);
     let dtw_pairs: Vec<(usize, usize)> = reps
@@ -475,24 +533,18 @@ pub fn build(examples: &[Example], s: &Settings) -> Result<Built, Error> {
         .flat_map(|(r, a)| a.iter().map(move |&e| (*r, e)))
         .chain(between_pairs.iter().copied())
         .collect();
-    let dtw_d = parallel(&dtw_pairs, Vec::new, |scratch: &mut Vec<f32>, i, j| {
-        let (a, b) = (&prepared[i], &prepared[j]);
-        let need = 2 * (b.frame_count as usize + 1);
-        scratch.resize(need, 0.0);
-        let radius = (a.frame_count.max(b.frame_count)) as usize;
-        dtw(
-            &a.frames,
-            &b.frames,
-            &metric,
-            radius,
-            f32::INFINITY,
-            scratch,
-        )
-        .map_err(|e| {
-            Error::new(e).context(format!("dtw {} vs {}", examples[i].name, examples[j].name))
-        })
-        .map(|d| d.unwrap_or(f32::INFINITY))
-    })?;
+    let dtw_d = parallel(
+        &dtw_pairs,
+        || Box::new(Spring::<SPRING_FRAMES>::default()),
+        |state, i, j| {
+            spring_distance(state, &prepared[i], &prepared[j], &metric).map_err(|e| {
+                Error::new(e).context(format!(
+                    "spring {} in {}",
+                    examples[i].name, examples[j].name
+                ))
+            })
+        },
+    )?;
     let dtw_map: BTreeMap<(usize, usize), f32> = dtw_pairs
         .iter()
         .copied()
@@ -703,6 +755,8 @@ mod tests {
         let c = calibrate(&[1.0, 3.0], &[2.0, 10.0], 2.0, None);
         assert_eq!(c.threshold, 4.0);
         assert_eq!((c.between_below, c.within_above), (0.5, 0.0));
+        assert_eq!(c.auc, 0.75);
+        assert!(calibrate(&[], &[1.0], 2.0, None).auc.is_nan());
         let c = calibrate(&[1.0, 3.0], &[2.0, 10.0], 2.0, Some(1.5));
         assert!(c.overridden);
         assert_eq!((c.between_below, c.within_above), (0.0, 0.5));

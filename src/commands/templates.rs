@@ -19,7 +19,7 @@ use crate::formats::Layout;
 use crate::manifest;
 use crate::templates::{
     build, cut_around, kind_name, label_runs, read_truth, Built, Calibration, Example, Settings,
-    LINEAR_EPSILON, LINEAR_LAMBDA, MAX_TEMPLATES,
+    TemplateReport, LINEAR_EPSILON, LINEAR_LAMBDA, MAX_TEMPLATES,
 };
 use crate::weights::{self, Weighting};
 
@@ -58,9 +58,9 @@ pub struct BuildArgs {
 
     /// Seconds before each action point that an example starts.
     ///
-    /// The default, 1.5 s, holds an MSRC-12 gesture's stroke up to its action point (the moment
-    /// the system should fire), measured on the separation table (README, "Templates").
-    #[arg(long, value_name = "SECONDS", default_value_t = 1.5, value_parser = nonneg_f64)]
+    /// The default, 1 s, holds an MSRC-12 gesture's stroke up to its action point (the moment
+    /// the system should fire); 1.5 and 2 s separated labels less (README, "Templates").
+    #[arg(long, value_name = "SECONDS", default_value_t = 1.0, value_parser = nonneg_f64)]
     pub before: f64,
 
     /// Seconds after each action point that an example ends.
@@ -87,13 +87,13 @@ pub struct BuildArgs {
 
     /// Douglas-Peucker tolerance, in the data's units.
     ///
-    /// Default: the paper's 10 (degrees), or 0.03 (metres) when every joint is a position.
+    /// Default: the paper's 10 (degrees), or 0.05 (metres) when every joint is a position.
     #[arg(long, value_name = "E", value_parser = nonneg_f32)]
     pub epsilon: Option<f32>,
 
     /// Time scale of the ground distance (paper eq. 3).
     ///
-    /// Default: the paper's 128, or 1 when every joint is a position in metres.
+    /// Default: the paper's 128, or 0.3 when every joint is a position in metres.
     #[arg(long, value_name = "L", value_parser = nonneg_f32)]
     pub lambda: Option<f32>,
 
@@ -349,6 +349,7 @@ fn cal_json(c: &Calibration) -> serde_json::Value {
         "overridden": c.overridden,
         "between_below": c.between_below,
         "within_above": c.within_above,
+        "auc": num(c.auc),
     })
 }
 
@@ -361,7 +362,7 @@ fn build_json(b: &Built, s: &Settings, path: &Path) -> serde_json::Value {
         "epsilon": s.epsilon,
         "lambda": s.lambda,
         "k": s.k,
-        "spring_metric": "dtw-proxy",
+        "spring_metric": "spring",
         "templates": b.templates.iter().map(|t| serde_json::json!({
             "label": t.label,
             "example": t.example,
@@ -389,7 +390,7 @@ fn print_build(out: &mut impl Write, b: &Built, s: &Settings, path: &Path) -> io
     )?;
     writeln!(
         out,
-        "{:<18} {:>4} {:>6} {:>10} {:>9} {:>10} {:>10} {:>10} {:>9} {:>9}",
+        "{:<18} {:>4} {:>6} {:>10} {:>9} {:>10} {:>10} {:>10} {:>9} {:>9} {:>6}",
         "label",
         "n",
         "frames",
@@ -399,12 +400,13 @@ fn print_build(out: &mut impl Write, b: &Built, s: &Settings, path: &Path) -> io
         "betw mean",
         "threshold",
         "betw<=thr",
-        "within>thr"
+        "within>thr",
+        "auc"
     )?;
     let row = |out: &mut dyn Write, name: &str, n: usize, frames: u32, c: &Calibration| {
         writeln!(
             out,
-            "{:<18} {:>4} {:>6} {:>10.3} {:>9.3} {:>10.3} {:>10.3} {:>10.3}{} {:>8.1}% {:>8.1}%",
+            "{:<18} {:>4} {:>6} {:>10.3} {:>9.3} {:>10.3} {:>10.3} {:>10.3}{} {:>8.1}% {:>8.1}% {:>6.3}",
             name,
             n,
             frames,
@@ -415,7 +417,8 @@ fn print_build(out: &mut impl Write, b: &Built, s: &Settings, path: &Path) -> io
             c.threshold,
             if c.overridden { "*" } else { " " },
             100.0 * c.between_below,
-            100.0 * c.within_above
+            100.0 * c.within_above,
+            c.auc
         )
     };
     writeln!(out, "EMD (motion distance, paper eq. 1):")?;
@@ -424,20 +427,31 @@ fn print_build(out: &mut impl Write, b: &Built, s: &Settings, path: &Path) -> io
     }
     writeln!(
         out,
-        "SPRING threshold (proxy: the core's DTW between whole examples; the core has no SPRING yet):"
+        "SPRING (subsequence DTW of the template in each example, the core's Spring):"
     )?;
     for t in &b.templates {
         row(out, &t.label, t.label_examples, t.frames, &t.spring)?;
     }
-    let mean = |f: &dyn Fn(&Calibration) -> f64| {
-        b.templates.iter().map(|t| f(&t.emd)).sum::<f64>() / b.templates.len().max(1) as f64
-    };
-    writeln!(
-        out,
-        "EMD macro: {:.1}% of between-label distances at or under the threshold, {:.1}% of within-label above (* = --threshold)",
-        100.0 * mean(&|c| c.between_below),
-        100.0 * mean(&|c| c.within_above)
-    )
+    let n = b.templates.len().max(1) as f64;
+    for (metric, pick) in [
+        (
+            "EMD",
+            (|t: &TemplateReport| &t.emd) as fn(&TemplateReport) -> &Calibration,
+        ),
+        ("SPRING", |t: &TemplateReport| &t.spring),
+    ] {
+        let mean = |f: &dyn Fn(&Calibration) -> f64| {
+            b.templates.iter().map(|t| f(pick(t))).sum::<f64>() / n
+        };
+        writeln!(
+            out,
+            "{metric} macro: {:.1}% of between-label distances at or under the threshold, {:.1}% of within-label above, auc {:.3}",
+            100.0 * mean(&|c| c.between_below),
+            100.0 * mean(&|c| c.within_above),
+            mean(&|c| c.auc)
+        )?;
+    }
+    writeln!(out, "(* = --threshold)")
 }
 
 fn run_show(a: &ShowArgs) -> Result<u8, Error> {

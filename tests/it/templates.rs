@@ -170,13 +170,13 @@ fn build_from_msrc12_action_points_of_two_recordings() {
             x["emd"]["between"]["n"].as_u64().unwrap() as usize,
             built["examples"].as_u64().unwrap() as usize - n as usize
         );
-        // 1.75 s of a 30 Hz recording.
+        // 1.25 s of a 30 Hz recording.
         let f = x["frames"].as_u64().unwrap();
-        assert!((45..=56).contains(&f), "{x}");
+        assert!((32..=40).contains(&f), "{x}");
     }
     // Positions in metres: the linear defaults, positions relative to HipCenter.
-    assert_eq!(built["epsilon"].as_f64().unwrap() as f32, 0.03);
-    assert_eq!(built["lambda"], 1.0);
+    assert_eq!(built["epsilon"].as_f64().unwrap() as f32, 0.05);
+    assert_eq!(built["lambda"].as_f64().unwrap() as f32, 0.3);
     let shown = json(
         &bin()
             .args(["templates", "show", "--json"])

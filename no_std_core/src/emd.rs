@@ -361,21 +361,13 @@ impl<const N: usize> EmdSolver<N> {
         max
     }
 
-    /// Vogel's approximation on the perturbed problem: repeatedly take the open row or column
-    /// whose two cheapest open cells differ most, ship as much as possible through its cheapest
-    /// cell, and close the line that runs out. Each step closes exactly one line (the last closes
-    /// two), so the n + m - 1 cells form a spanning tree. O((n + m)(n + m)) plus the rescans of
-    /// lines whose cheapest cells closed: measured to start far closer to the optimum than the
-    /// row-minimum rule, which more than pays for itself in pivots.
+    /// The row-minimum starting basis on the perturbed problem: each row in turn ships to its
+    /// cheapest open column until it runs out, closing the columns it exhausts. Each allocation
+    /// closes exactly one line, so the n + m - 1 cells form a spanning tree. O((n + m) m).
+    /// Measured against Vogel's approximation (fewer pivots, 47 against 77 at n = 32, but a
+    /// costlier start): row-minimum was about 20% faster at every size from 4 to 64.
     fn initial_basis(&mut self, n: usize, m: usize) {
-        let mut rem_s = [Q::ZERO; N];
         let mut rem_d = [Q::ZERO; N];
-        for i in 0..n {
-            rem_s[i] = Q {
-                v: self.supply[i],
-                k: 1,
-            };
-        }
         for j in 0..m {
             rem_d[j] = Q {
                 v: self.demand[j],
@@ -383,109 +375,41 @@ impl<const N: usize> EmdSolver<N> {
             };
         }
         rem_d[m - 1].k = n as i32;
-        // Closed lines add +inf to their cells, so scans need no branches on openness.
-        let mut row_mask = [0.0f32; N];
         let mut col_mask = [0.0f32; N];
-        // Per line its two cheapest open costs; the penalty is their difference, -1 once closed.
-        let mut row_two = [(0.0f32, 0.0f32); N];
-        let mut col_two = [(0.0f32, 0.0f32); N];
-        let mut row_pen = [-1.0f32; N];
-        let mut col_pen = [-1.0f32; N];
-        for i in 0..n {
-            row_two[i] = two_min(self.cost[i][..m].iter().copied());
-            row_pen[i] = penalty(row_two[i]);
-        }
-        self.col_two_all(n, m, &mut col_two);
-        for j in 0..m {
-            col_pen[j] = penalty(col_two[j]);
-        }
-        let (mut open_rows, mut open_cols) = (n, m);
+        let mut open_cols = m;
         let mut cells = 0usize;
-        while cells < n + m - 1 {
-            // The line of largest penalty; rows win ties.
-            let (mut best, mut pick) = (-1.0f32, (true, 0usize));
-            for (i, &p) in row_pen[..n].iter().enumerate() {
-                if p > best {
-                    (best, pick) = (p, (true, i));
-                }
-            }
-            for (j, &p) in col_pen[..m].iter().enumerate() {
-                if p > best {
-                    (best, pick) = (p, (false, j));
-                }
-            }
-            let (i, j) = match pick {
-                (true, i) => {
-                    let row = self.cost[i][..m].iter().zip(&col_mask[..m]);
-                    (i, argmin(row.map(|(c, k)| c + k)))
-                }
-                (false, j) => {
-                    let col = self.cost[..n].iter().zip(&row_mask[..n]);
-                    (argmin(col.map(|(r, k)| r[j] + k)), j)
-                }
+        for i in 0..n {
+            let mut rem = Q {
+                v: self.supply[i],
+                k: 1,
             };
-            // Close the line that runs out; never empty one side while the other has lines.
-            let close_row = if open_cols == 1 {
-                true
-            } else if open_rows == 1 {
-                false
-            } else {
-                !rem_d[j].lt(rem_s[i])
-            };
-            let x = if close_row { rem_s[i] } else { rem_d[j] };
-            self.cell_row.set(cells, i as u16);
-            self.cell_col.set(cells, j as u16);
-            self.cell_flow.set(cells, x);
-            cells += 1;
-            rem_s[i] = rem_s[i].sub(x);
-            rem_d[j] = rem_d[j].sub(x);
-            if close_row {
-                row_mask[i] = f32::INFINITY;
-                row_pen[i] = -1.0;
-                open_rows -= 1;
-                // A column's penalty changes only if the closed cell was one of its two cheapest.
-                for jj in 0..m {
-                    if col_pen[jj] >= 0.0 && self.cost[i][jj] <= col_two[jj].1 {
-                        let col = self.cost[..n].iter().zip(&row_mask[..n]);
-                        col_two[jj] = two_min(col.map(|(r, k)| r[jj] + k));
-                        col_pen[jj] = penalty(col_two[jj]);
-                    }
+            loop {
+                let row = self.cost[i][..m].iter().zip(&col_mask[..m]);
+                let j = argmin(row.map(|(c, k)| c + k));
+                let last_row = i + 1 == n;
+                // Close the column when it runs out first, unless it is the last open one and
+                // rows remain; the last row takes every remaining column.
+                let close_col = if last_row {
+                    open_cols > 1
+                } else {
+                    open_cols > 1 && rem_d[j].lt(rem)
+                };
+                let x = if close_col { rem_d[j] } else { rem };
+                self.cell_row.set(cells, i as u16);
+                self.cell_col.set(cells, j as u16);
+                self.cell_flow.set(cells, x);
+                cells += 1;
+                rem = rem.sub(x);
+                rem_d[j] = rem_d[j].sub(x);
+                if close_col {
+                    col_mask[j] = f32::INFINITY;
+                    open_cols -= 1;
+                } else {
+                    break;
                 }
-            } else {
-                col_mask[j] = f32::INFINITY;
-                col_pen[j] = -1.0;
-                open_cols -= 1;
-                for ii in 0..n {
-                    if row_pen[ii] >= 0.0 && self.cost[ii][j] <= row_two[ii].1 {
-                        let row = self.cost[ii][..m].iter().zip(&col_mask[..m]);
-                        row_two[ii] = two_min(row.map(|(c, k)| c + k));
-                        row_pen[ii] = penalty(row_two[ii]);
-                    }
-                }
-            }
-            if open_rows == 0 || open_cols == 0 {
-                break;
             }
         }
         self.hang_tree(n, m, cells);
-    }
-
-    /// The two cheapest costs of every column, scanning rows so that the inner loop runs over
-    /// contiguous columns and vectorises.
-    fn col_two_all(&self, n: usize, m: usize, out: &mut [(f32, f32); N]) {
-        let mut m1 = [f32::INFINITY; N];
-        let mut m2 = [f32::INFINITY; N];
-        for row in &self.cost[..n] {
-            for j in 0..m {
-                let c = row[j];
-                let hi = if c > m1[j] { c } else { m1[j] };
-                m2[j] = if hi < m2[j] { hi } else { m2[j] };
-                m1[j] = if c < m1[j] { c } else { m1[j] };
-            }
-        }
-        for j in 0..m {
-            out[j] = (m1[j], m2[j]);
-        }
     }
 
     /// Turn the `cells` basic cells in (`cell_row`, `cell_col`, `cell_flow`) into a spanning tree
@@ -783,29 +707,6 @@ impl<const N: usize> EmdSolver<N> {
             total += self.flow.get(id).v * self.cost[i][j];
         }
         total.max(0.0)
-    }
-}
-
-/// The two smallest values (+inf where missing), branch-free so that it vectorises.
-#[inline]
-fn two_min(values: impl Iterator<Item = f32>) -> (f32, f32) {
-    let (mut m1, mut m2) = (f32::INFINITY, f32::INFINITY);
-    for c in values {
-        let hi = if c > m1 { c } else { m1 };
-        m2 = if hi < m2 { hi } else { m2 };
-        m1 = if c < m1 { c } else { m1 };
-    }
-    (m1, m2)
-}
-
-/// Vogel's penalty of a line from its two cheapest open costs: their difference; a line with
-/// one open cell has that cell's cost.
-#[inline]
-fn penalty((c1, c2): (f32, f32)) -> f32 {
-    if c2 < f32::INFINITY {
-        c2 - c1
-    } else {
-        c1
     }
 }
 

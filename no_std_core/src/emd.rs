@@ -722,10 +722,10 @@ fn argmin(values: impl Iterator<Item = f32>) -> usize {
     at
 }
 
-/// Rows per pricing block: about 4 sqrt(n m) cells, measured best on random problems of 8 to
+/// Rows per pricing block: about 8 sqrt(n m) cells, measured best (against 2 and 4) on random problems of 8 to
 /// 64 points (`morphmatch bench emd`).
 fn block_rows(n: usize, m: usize) -> usize {
-    let cells = 4.0 * libm::sqrtf((n * m) as f32);
+    let cells = 8.0 * libm::sqrtf((n * m) as f32);
     ((cells / m as f32) as usize).clamp(1, n)
 }
 

@@ -350,10 +350,8 @@ impl<const N: usize> EmdSolver<N> {
                     row[j] = libm::sqrtf(dx * dx + dy * dy + dz * dz + dt * dt);
                 }
             }
-            for &c in row.iter() {
-                // NaN compares false: caught by the finiteness of the result below.
-                max = if c > max || c.is_nan() { c } else { max };
-            }
+            let row_max = max_or_inf(row);
+            max = if row_max > max { row_max } else { max };
         }
         for row in self.cost[..a.len()].iter_mut() {
             row[m..width].iter_mut().for_each(|c| *c = f32::INFINITY);
@@ -733,16 +731,16 @@ fn block_rows(n: usize, m: usize) -> usize {
 #[inline]
 fn row_min_reduced(row: &[f32], v: &[f32]) -> f32 {
     let mut acc = [f32::INFINITY; 8];
-    let mut rc = row.chunks_exact(8);
-    let mut vc = v.chunks_exact(8);
-    for (r, vv) in (&mut rc).zip(&mut vc) {
+    let (rc, vc) = (row.chunks_exact(8), v.chunks_exact(8));
+    let (rr, vr) = (rc.remainder(), vc.remainder());
+    for (r, vv) in rc.zip(vc) {
         for k in 0..8 {
             let x = r[k] - vv[k];
             acc[k] = if x < acc[k] { x } else { acc[k] };
         }
     }
     let mut best = f32::INFINITY;
-    for (r, vv) in rc.remainder().iter().zip(vc.remainder()) {
+    for (r, vv) in rr.iter().zip(vr) {
         let x = r - vv;
         best = if x < best { x } else { best };
     }
@@ -750,6 +748,36 @@ fn row_min_reduced(row: &[f32], v: &[f32]) -> f32 {
         best = if a < best { a } else { best };
     }
     best
+}
+
+/// The largest of `costs`, or +inf if one is NaN or infinite; in eight lanes, so it vectorises.
+#[inline]
+fn max_or_inf(costs: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 8];
+    let mut bad = [false; 8];
+    let cc = costs.chunks_exact(8);
+    let cr = cc.remainder();
+    for c in cc {
+        for k in 0..8 {
+            acc[k] = if c[k] > acc[k] { c[k] } else { acc[k] };
+            bad[k] |= !c[k].is_finite();
+        }
+    }
+    let mut max = 0.0f32;
+    let mut any_bad = false;
+    for &c in cr {
+        max = if c > max { c } else { max };
+        any_bad |= !c.is_finite();
+    }
+    for k in 0..8 {
+        max = if acc[k] > max { acc[k] } else { max };
+        any_bad |= bad[k];
+    }
+    if any_bad {
+        f32::INFINITY
+    } else {
+        max
+    }
 }
 
 /// Validate a set's masses and coordinates; its total mass. Summed in f64, which is exact for

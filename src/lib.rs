@@ -23,6 +23,7 @@ pub mod metric;
 pub mod motion;
 pub mod plot;
 pub mod retrieval;
+pub mod spot_eval;
 pub mod spotting;
 pub mod templates;
 pub mod tour;

@@ -20,9 +20,12 @@ pub const POINTS: usize = 128;
 pub const TEMPLATES: usize = 64;
 /// Raw frames kept for batch-feature mode (the equivalence check).
 pub const RAW: usize = WINDOW;
+/// Frames of a template for SPRING (17 s at 30 Hz, 4.2 s at 120 Hz).
+pub const SPRING_FRAMES: usize = 512;
 
 /// The matcher at desktop capacities.
-pub type DesktopMatcher<'t, T> = Matcher<'t, T, JOINTS, WINDOW, POINTS, TEMPLATES, RAW>;
+pub type DesktopMatcher<'t, T> =
+    Matcher<'t, T, JOINTS, WINDOW, POINTS, TEMPLATES, RAW, SPRING_FRAMES>;
 
 /// One template held in memory.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,6 +38,10 @@ pub struct Template {
     pub frames: u32,
     /// Per joint, its batch Douglas-Peucker features (t over the example).
     pub features: Vec<Vec<Feature>>,
+    /// Its raw frames for SPRING, frame-major (`frames × joints`; empty: none).
+    pub spring: Vec<Sample>,
+    /// SPRING events need a subsequence DTW distance at or under this.
+    pub spring_threshold: f32,
 }
 
 /// Templates in memory with the joint layout they share.
@@ -94,6 +101,85 @@ impl Templates for TemplateSet {
             })?
             .copy_from_slice(f);
         Ok(f.len())
+    }
+    fn spring_frames(&self, k: usize) -> usize {
+        self.templates[k].spring.len() / self.kinds.len().max(1)
+    }
+    fn spring_sample(&self, k: usize, frame: usize, joint: usize) -> Option<Sample> {
+        if joint >= self.kinds.len() {
+            return None;
+        }
+        let i = frame.checked_mul(self.kinds.len())?.checked_add(joint)?;
+        self.templates[k].spring.get(i).copied()
+    }
+    fn spring_threshold(&self, k: usize) -> f32 {
+        self.templates[k].spring_threshold
+    }
+}
+
+/// A template set with its thresholds replaced (calibrated ones, say): everything else is read
+/// from the inner set.
+#[derive(Debug, Clone)]
+pub struct WithThresholds<'a, T> {
+    /// The templates.
+    pub inner: &'a T,
+    /// Per template, the EMD threshold.
+    pub emd: Vec<f32>,
+    /// Per template, the SPRING threshold.
+    pub spring: Vec<f32>,
+}
+
+impl<'a, T: Templates> WithThresholds<'a, T> {
+    /// The inner set's own thresholds, each multiplied by `scale`.
+    pub fn scaled(inner: &'a T, scale: f32) -> Self {
+        let n = inner.count();
+        WithThresholds {
+            inner,
+            emd: (0..n).map(|k| inner.threshold(k) * scale).collect(),
+            spring: (0..n).map(|k| inner.spring_threshold(k) * scale).collect(),
+        }
+    }
+}
+
+impl<T: Templates> Templates for WithThresholds<'_, T> {
+    fn joints(&self) -> usize {
+        self.inner.joints()
+    }
+    fn kind(&self, j: usize) -> JointKind {
+        self.inner.kind(j)
+    }
+    fn weight(&self, j: usize) -> f32 {
+        self.inner.weight(j)
+    }
+    fn lambda(&self) -> f32 {
+        self.inner.lambda()
+    }
+    fn epsilon(&self) -> f32 {
+        self.inner.epsilon()
+    }
+    fn count(&self) -> usize {
+        self.inner.count()
+    }
+    fn label(&self, k: usize) -> &str {
+        self.inner.label(k)
+    }
+    fn threshold(&self, k: usize) -> f32 {
+        self.emd.get(k).copied().unwrap_or(f32::NAN)
+    }
+    fn frames(&self, k: usize) -> u32 {
+        self.inner.frames(k)
+    }
+    fn features(&self, k: usize, j: usize, out: &mut [Feature]) -> Result<usize, StreamError> {
+        self.inner.features(k, j, out)
+    }
+    fn spring_frames(&self, k: usize) -> usize {
+        self.inner.spring_frames(k)
+    }
+    fn spring_sample(&self, k: usize, frame: usize, joint: usize) -> Option<Sample> {
+        self.inner.spring_sample(k, frame, joint)
+    }
+    fn spring_threshold(&self, k: usize) -> f32 {
+        self.spring.get(k).copied().unwrap_or(f32::NAN)
     }
 }
 
@@ -179,7 +265,7 @@ pub struct Replay {
 }
 
 /// Feed every frame of `clip` (its joints in the templates' order) to `matcher`, with the clip's
-/// own timestamps.
+/// own timestamps, then flush what is pending at the end of the clip.
 ///
 /// # Errors
 /// An evaluation error of the core (a capacity); rejected frames are counted, not errors.
@@ -199,6 +285,13 @@ pub fn replay<T: Templates>(
             Err(StreamError::NonFinite { .. } | StreamError::TimeWentBack) => out.rejected += 1,
             Err(e) => return Err(e),
         }
+    }
+    loop {
+        let rest = matcher.flush();
+        if rest.is_empty() {
+            break;
+        }
+        out.events.extend(rest.iter().map(SpotEvent::from));
     }
     Ok(out)
 }

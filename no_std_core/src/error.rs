@@ -21,6 +21,8 @@ pub enum Capacity {
     Frames,
     /// Templates of a matcher or pack.
     Templates,
+    /// Frames of one template's SPRING state.
+    SpringFrames,
 }
 
 impl fmt::Display for Capacity {
@@ -32,6 +34,7 @@ impl fmt::Display for Capacity {
             Capacity::Samples => "samples",
             Capacity::Frames => "frames",
             Capacity::Templates => "templates",
+            Capacity::SpringFrames => "spring template frames",
         })
     }
 }
@@ -310,6 +313,8 @@ pub enum StreamError {
     BadConfig,
     /// The motion distance failed.
     Distance(DistanceError),
+    /// SPRING failed (a bad frame distance).
+    Spring(SpringError),
 }
 
 impl fmt::Display for StreamError {
@@ -326,6 +331,7 @@ impl fmt::Display for StreamError {
             }
             StreamError::BadConfig => f.write_str("unusable matcher configuration or templates"),
             StreamError::Distance(e) => write!(f, "distance: {e}"),
+            StreamError::Spring(e) => write!(f, "spring: {e}"),
         }
     }
 }

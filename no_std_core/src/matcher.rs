@@ -10,6 +10,21 @@
 //! event fires at a local minimum of that curve below the threshold (one evaluation after the
 //! minimum: the decision needs the next value), then a refractory period holds the template quiet.
 //!
+//! With [`Metric::Spring`] the same matcher runs SPRING instead ([`crate::spring`]; Sakurai et
+//! al., ICDE 2007): per template a streaming subsequence DTW over the template's raw frames
+//! ([`Templates::spring_sample`]) against every frame (the hop does not apply: the DP needs each
+//! column), an event when the paper's report rule decides a subsequence under the template's
+//! [`Templates::spring_threshold`]. Both metrics give the same [`Event`]s, so they are compared
+//! on the same streams.
+//!
+//! # Competition
+//!
+//! Several templates may match the same motion. With [`MatcherConfig::compete`] set, an event
+//! is held for [`Competition::hold`] frames; an event whose window overlaps a held or the last
+//! released one (by at least [`Competition::overlap`] of the shorter window) competes with it,
+//! and only the smaller `distance / threshold` survives (a serious spotter's winner-take-all over
+//! overlapping detections). This delays every event by the hold.
+//!
 //! [`FeatureMode::Batch`] computes the window features by batch Douglas-Peucker over the raw
 //! samples of the window instead (a ring of `R` frames must be configured): it exists to check
 //! that incremental features give the same events.
@@ -20,23 +35,27 @@
 //! segment check), O(J) typically. Every `hop`-th frame adds an evaluation: for each template not
 //! in its refractory period and each scale, O(J · P) to build the window features, the centroid
 //! bounds, and at most J EMDs of at most P points each; templates whose bounds exceed their
-//! threshold cost no EMD at all.
+//! threshold cost no EMD at all. With [`Metric::Spring`], every frame costs O(K · m · J) for
+//! templates of m frames: one frame distance per template frame.
 //!
 //! # Memory and panics
 //!
 //! All storage is inside the matcher, sized by its const parameters: `J` joints, `W` frames of
 //! timestamps (the longest window), `P` points per joint in a window or template, `K` templates,
-//! and `R` frames of raw samples for batch mode (0 for none). Templates are read through the
+//! `R` frames of raw samples for batch mode (0 for none), and `M` template frames per SPRING state
+//! (0 for none: [`Metric::Spring`] then needs a larger `M`). Templates are read through the
 //! [`Templates`] trait (a zero-copy pack in flash, say) and decoded into a scratch buffer one at a
 //! time. Nothing allocates; no input panics: a bad frame is an error and is ignored.
 
 use crate::distance::{motion_distance, Distance};
+use crate::dtw::FrameMetric;
 use crate::emd::{EmdSolver, Ground};
 use crate::error::{Capacity, StreamError};
 use crate::incremental::Incremental;
 use crate::motion::{AngleUnwrapper, Feature, Instant, JointKind, Sample};
 use crate::pack::Pack;
 use crate::simplify::simplify;
+use crate::spring::Spring;
 
 /// A set of templates and the joint layout they share, as the matcher reads them.
 pub trait Templates {
@@ -63,6 +82,19 @@ pub trait Templates {
     /// # Errors
     /// [`StreamError::CapacityExceeded`] when `out` is too small, or another error of the source.
     fn features(&self, k: usize, j: usize, out: &mut [Feature]) -> Result<usize, StreamError>;
+    /// Template `k`'s raw frames for SPRING (0: none, the default).
+    fn spring_frames(&self, _k: usize) -> usize {
+        0
+    }
+    /// Joint `joint` of template `k`'s SPRING frame `frame` (angles as the stream's, positions
+    /// as given); `None` out of range (the default).
+    fn spring_sample(&self, _k: usize, _frame: usize, _joint: usize) -> Option<Sample> {
+        None
+    }
+    /// Template `k`'s SPRING threshold on the subsequence DTW distance (NaN by default: none).
+    fn spring_threshold(&self, _k: usize) -> f32 {
+        f32::NAN
+    }
 }
 
 /// A validated template pack (zero-copy, e.g. `include_bytes!` in firmware) as the matcher's
@@ -103,6 +135,15 @@ impl<const KP: usize> Templates for Pack<'_, KP> {
                 capacity: out.len(),
             })
     }
+    fn spring_frames(&self, k: usize) -> usize {
+        self.template(k).map_or(0, |t| t.spring_frames())
+    }
+    fn spring_sample(&self, k: usize, frame: usize, joint: usize) -> Option<Sample> {
+        self.template(k)?.spring_sample(frame, joint)
+    }
+    fn spring_threshold(&self, k: usize) -> f32 {
+        self.template(k).map_or(f32::NAN, |t| t.spring_threshold())
+    }
 }
 
 /// How window features are computed.
@@ -113,6 +154,36 @@ pub enum FeatureMode {
     Incremental,
     /// By batch Douglas-Peucker over the window's raw samples (needs `R` ≥ the longest window).
     Batch,
+}
+
+/// The distance a matcher spots with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Metric {
+    /// The motion distance over window key points (paper eq. 1), local minima of its curve.
+    #[default]
+    Emd,
+    /// SPRING: streaming subsequence DTW over the templates' raw frames.
+    Spring,
+}
+
+/// Winner-take-all among overlapping events of different templates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Competition {
+    /// Frames an event is held for competitors before it is released.
+    pub hold: u32,
+    /// Two events compete when their windows' intersection is at least this share of the
+    /// shorter window (0: any contact, 1: one inside the other).
+    pub overlap: f32,
+}
+
+impl Default for Competition {
+    /// Hold 10 frames, compete at a third of overlap.
+    fn default() -> Self {
+        Competition {
+            hold: 10,
+            overlap: 1.0 / 3.0,
+        }
+    }
 }
 
 /// Most time scales a matcher evaluates.
@@ -131,10 +202,15 @@ pub struct MatcherConfig {
     pub refractory: Option<u32>,
     /// How window features are computed.
     pub mode: FeatureMode,
+    /// The distance.
+    pub metric: Metric,
+    /// Winner-take-all among overlapping events; `None`: every event is released at once.
+    pub compete: Option<Competition>,
 }
 
 impl Default for MatcherConfig {
-    /// Hop 1, scales 0.8, 1 and 1.25 (DESIGN.md), refractory half a template, incremental.
+    /// Hop 1, scales 0.8, 1 and 1.25 (DESIGN.md), refractory half a template, incremental, EMD,
+    /// no competition.
     fn default() -> Self {
         MatcherConfig {
             hop: 1,
@@ -142,6 +218,8 @@ impl Default for MatcherConfig {
             scale_count: 3,
             refractory: None,
             mode: FeatureMode::Incremental,
+            metric: Metric::Emd,
+            compete: None,
         }
     }
 }
@@ -157,7 +235,7 @@ pub struct Event<'t> {
     pub distance: f32,
     /// `distance / threshold` (below 1).
     pub ratio: f32,
-    /// The time scale of the best window.
+    /// The time scale of the best window (SPRING: matched frames over template frames).
     pub scale: f32,
     /// Time of the window's first frame.
     pub window_start: Instant,
@@ -178,6 +256,8 @@ pub struct MatcherStats {
     pub abandoned: u64,
     /// Events fired.
     pub events: u64,
+    /// Events that lost a competition (counted in `events` too).
+    pub suppressed: u64,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -206,6 +286,7 @@ pub struct Matcher<
     const P: usize,
     const K: usize,
     const R: usize = 0,
+    const M: usize = 0,
 > {
     templates: &'t T,
     cfg: MatcherConfig,
@@ -228,6 +309,15 @@ pub struct Matcher<
     tpl: [[Feature; P]; J],
     tpl_len: [usize; J],
     batch: [Sample; R],
+    kinds: [JointKind; J],
+    /// The current frame, unwrapped, and a decoded SPRING template frame.
+    frame: [Sample; J],
+    tpl_frame: [Sample; J],
+    springs: [Spring<M>; K],
+    /// Events held for competitors, with the frame they are released at.
+    held: heapless::Vec<(Event<'t>, u64), K>,
+    /// The window of the last released event (start and end, microseconds).
+    released: Option<(i64, i64)>,
     stats: MatcherStats,
 }
 
@@ -239,7 +329,8 @@ impl<
         const P: usize,
         const K: usize,
         const R: usize,
-    > Matcher<'t, T, J, W, P, K, R>
+        const M: usize,
+    > Matcher<'t, T, J, W, P, K, R, M>
 {
     const VALID: () = assert!(
         J >= 1 && W >= 2 && P >= 2 && K >= 1,
@@ -252,8 +343,10 @@ impl<
     /// [`StreamError::CapacityExceeded`] when the templates need more joints, templates, window
     /// frames (the longest template at the largest scale) or key points than the capacities;
     /// [`StreamError::BadConfig`] for a zero hop, no or bad scales, a template under 2 frames,
-    /// a non-finite threshold, weight, lambda or epsilon, or batch mode without a large enough
-    /// raw ring.
+    /// a non-finite threshold, weight, lambda or epsilon, batch mode without a large enough
+    /// raw ring, a bad competition overlap, or SPRING with a template lacking SPRING frames or a
+    /// finite non-negative SPRING threshold; `CapacityExceeded` with
+    /// [`Capacity::SpringFrames`] when SPRING frames exceed `M`.
     pub fn new(templates: &'t T, cfg: MatcherConfig) -> Result<Self, StreamError> {
         #[allow(clippy::let_unit_value)]
         let () = Self::VALID;
@@ -309,8 +402,19 @@ impl<
             tpl: [[Feature::default(); P]; J],
             tpl_len: [0; J],
             batch: [[0.0; 3]; R],
+            kinds: [JointKind::Angle; J],
+            frame: [[0.0; 3]; J],
+            tpl_frame: [[0.0; 3]; J],
+            springs: [Spring::default(); K],
+            held: heapless::Vec::new(),
+            released: None,
             stats: MatcherStats::default(),
         };
+        if let Some(c) = cfg.compete {
+            if !(0.0..=1.0).contains(&c.overlap) {
+                return Err(StreamError::BadConfig);
+            }
+        }
         for j in 0..joints {
             let w = templates.weight(j);
             if !(w.is_finite() && w >= 0.0) {
@@ -318,6 +422,7 @@ impl<
             }
             m.weights[j] = w;
             m.grounds[j].kind = templates.kind(j);
+            m.kinds[j] = templates.kind(j);
         }
         let max_scale = scales.iter().fold(0.0f32, |a, &s| a.max(s));
         for k in 0..count {
@@ -325,6 +430,23 @@ impl<
             let th = templates.threshold(k);
             if frames < 2 || !th.is_finite() {
                 return Err(StreamError::BadConfig);
+            }
+            if cfg.metric == Metric::Spring {
+                let th = templates.spring_threshold(k);
+                if !(th.is_finite() && th >= 0.0) {
+                    return Err(StreamError::BadConfig);
+                }
+                m.springs[k] = match Spring::new(templates.spring_frames(k), th) {
+                    Ok(s) => s,
+                    Err(crate::error::SpringError::CapacityExceeded { capacity }) => {
+                        return Err(StreamError::CapacityExceeded {
+                            what: Capacity::SpringFrames,
+                            capacity,
+                        })
+                    }
+                    Err(_) => return Err(StreamError::BadConfig),
+                };
+                continue;
             }
             let longest = window_frames(frames, max_scale);
             if longest > W as u64 {
@@ -395,22 +517,169 @@ impl<
                     *v = u.next(*v);
                 }
             }
+            self.frame[j] = p;
+            if self.cfg.metric == Metric::Spring {
+                continue;
+            }
             self.simp[j].push(frame, p, self.eps2);
             if R > 0 {
                 self.raw[(frame % R as u64) as usize][j] = p;
             }
         }
-        let mut events = heapless::Vec::new();
-        if frame % u64::from(self.cfg.hop) != 0 {
-            return Ok(events);
-        }
-        for k in 0..self.templates.count() {
-            if let Some(e) = self.evaluate(k, frame, time)? {
-                // At most one event per template per frame, and at most K templates.
-                let _ = events.push(e);
+        let mut found: heapless::Vec<Event<'t>, K> = heapless::Vec::new();
+        if self.cfg.metric == Metric::Spring {
+            for k in 0..self.templates.count() {
+                if let Some(e) = self.spring_step(k, frame, time)? {
+                    // At most one event per template per frame, and at most K templates.
+                    let _ = found.push(e);
+                }
+            }
+        } else if frame % u64::from(self.cfg.hop) == 0 {
+            for k in 0..self.templates.count() {
+                if let Some(e) = self.evaluate(k, frame, time)? {
+                    let _ = found.push(e);
+                }
             }
         }
-        Ok(events)
+        Ok(self.compete(found, frame, false))
+    }
+
+    /// End of stream: decide what is pending (SPRING candidates, held events) and release it.
+    /// The decision time of a SPRING candidate is the last frame's.
+    pub fn flush(&mut self) -> heapless::Vec<Event<'t>, K> {
+        let mut found: heapless::Vec<Event<'t>, K> = heapless::Vec::new();
+        if self.next > 0 && self.cfg.metric == Metric::Spring {
+            let last = self.next - 1;
+            let time = self.time_of(last);
+            for k in 0..self.templates.count() {
+                if let Some(m) = self.springs[k].finish() {
+                    if last >= self.tracks[k].quiet_until {
+                        let _ = found.push(self.spring_event(k, m, time));
+                    }
+                }
+            }
+        }
+        self.compete(found, self.next, true)
+    }
+
+    /// The time of `frame`, or of the oldest frame the ring still holds.
+    fn time_of(&self, frame: u64) -> Instant {
+        let oldest = self.next.saturating_sub(W as u64);
+        self.times[(frame.max(oldest) % W as u64) as usize]
+    }
+
+    /// One SPRING step of template `k` on the current frame.
+    fn spring_step(
+        &mut self,
+        k: usize,
+        frame: u64,
+        time: Instant,
+    ) -> Result<Option<Event<'t>>, StreamError> {
+        let templates = self.templates;
+        let n = self.joints;
+        let metric = FrameMetric::new(&self.weights[..n], &self.kinds[..n]);
+        let (cur, buf) = (&self.frame, &mut self.tpl_frame);
+        let step = self.springs[k].step(|i| {
+            for (j, b) in buf[..n].iter_mut().enumerate() {
+                match templates.spring_sample(k, i, j) {
+                    Some(y) => *b = y,
+                    None => return f32::NAN,
+                }
+            }
+            metric.frame_distance(&cur[..n], &buf[..n])
+        });
+        let Some(m) = step.map_err(StreamError::Spring)? else {
+            return Ok(None);
+        };
+        if frame < self.tracks[k].quiet_until {
+            return Ok(None);
+        }
+        if let Some(r) = self.cfg.refractory {
+            self.tracks[k].quiet_until = frame + u64::from(r) + 1;
+        }
+        Ok(Some(self.spring_event(k, m, time)))
+    }
+
+    fn spring_event(
+        &mut self,
+        k: usize,
+        m: crate::spring::SpringMatch,
+        time: Instant,
+    ) -> Event<'t> {
+        let templates = self.templates;
+        let th = templates.spring_threshold(k);
+        self.stats.events += 1;
+        Event {
+            template: k,
+            label: templates.label(k),
+            distance: m.distance,
+            ratio: if th > 0.0 { m.distance / th } else { 0.0 },
+            scale: (m.end - m.start + 1) as f32 / templates.spring_frames(k).max(1) as f32,
+            window_start: self.time_of(m.start),
+            window_end: self.time_of(m.end),
+            decided_at: time,
+        }
+    }
+
+    /// Competition: hold `found` events, release those whose hold ended (all with `flush`).
+    fn compete(
+        &mut self,
+        found: heapless::Vec<Event<'t>, K>,
+        frame: u64,
+        flush: bool,
+    ) -> heapless::Vec<Event<'t>, K> {
+        let Some(c) = self.cfg.compete else {
+            return found;
+        };
+        let mut out: heapless::Vec<Event<'t>, K> = heapless::Vec::new();
+        for e in found {
+            let win = (e.window_start.micros(), e.window_end.micros());
+            if self.released.is_some_and(|r| overlaps(r, win, c.overlap)) {
+                self.stats.suppressed += 1;
+                continue;
+            }
+            let rivals = |h: &(Event<'t>, u64)| {
+                overlaps(
+                    (h.0.window_start.micros(), h.0.window_end.micros()),
+                    win,
+                    c.overlap,
+                )
+            };
+            if self.held.iter().any(|h| rivals(h) && h.0.ratio <= e.ratio) {
+                self.stats.suppressed += 1;
+                continue;
+            }
+            let before = self.held.len();
+            self.held.retain(|h| !rivals(h));
+            self.stats.suppressed += (before - self.held.len()) as u64;
+            if self.held.is_full() {
+                // As many pending events as templates: release the oldest early.
+                if out.is_full() {
+                    // K events held and K released in one frame: nowhere to put this one.
+                    self.stats.suppressed += 1;
+                    continue;
+                }
+                let first = self.held.remove(0);
+                self.release(first.0, &mut out);
+            }
+            let _ = self.held.push((e, frame + u64::from(c.hold)));
+        }
+        let mut i = 0;
+        while i < self.held.len() && !out.is_full() {
+            if flush || self.held[i].1 <= frame {
+                let h = self.held.remove(i);
+                self.release(h.0, &mut out);
+            } else {
+                i += 1;
+            }
+        }
+        out
+    }
+
+    /// Release `e` into `out` (the caller checked there is room).
+    fn release(&mut self, e: Event<'t>, out: &mut heapless::Vec<Event<'t>, K>) {
+        self.released = Some((e.window_start.micros(), e.window_end.micros()));
+        let _ = out.push(e);
     }
 
     /// Evaluate template `k` at `frame`; an event if its curve just had a minimum.
@@ -526,6 +795,16 @@ impl<
     }
 }
 
+/// Whether windows `a` and `b` (start, end) intersect by at least `share` of the shorter one.
+fn overlaps(a: (i64, i64), b: (i64, i64), share: f32) -> bool {
+    let inter = a.1.min(b.1) - a.0.max(b.0);
+    if inter < 0 {
+        return false;
+    }
+    let shorter = (a.1 - a.0).min(b.1 - b.0).max(1);
+    inter as f64 >= f64::from(share) * shorter as f64
+}
+
 /// Frames of the window for a template of `frames` frames at scale `s`: `round(s (frames - 1)) + 1`,
 /// at least 2.
 pub fn window_frames(frames: u32, s: f32) -> u64 {
@@ -545,6 +824,9 @@ mod tests {
         thresholds: Vec<f32>,
         frames: Vec<u32>,
         features: Vec<Vec<Vec<Feature>>>,
+        /// Per template, frame-major raw frames and a SPRING threshold.
+        spring: Vec<Vec<Sample>>,
+        spring_thresholds: Vec<f32>,
     }
 
     impl Templates for Owned {
@@ -586,6 +868,17 @@ mod tests {
                 .copy_from_slice(f);
             Ok(f.len())
         }
+        fn spring_frames(&self, k: usize) -> usize {
+            self.spring[k].len() / self.kinds.len()
+        }
+        fn spring_sample(&self, k: usize, frame: usize, joint: usize) -> Option<Sample> {
+            self.spring[k]
+                .get(frame * self.kinds.len() + joint)
+                .copied()
+        }
+        fn spring_threshold(&self, k: usize) -> f32 {
+            self.spring_thresholds[k]
+        }
     }
 
     /// A gesture: a bump on joint 0 and a wave on joint 1, 40 frames; rest elsewhere.
@@ -617,6 +910,99 @@ mod tests {
             thresholds: std::vec![25.0],
             frames: std::vec![40],
             features: std::vec![features],
+            spring: std::vec![frames.iter().flatten().copied().collect()],
+            spring_thresholds: std::vec![300.0],
+        }
+    }
+
+    /// The stream of [`run`]: rest, the gesture at frame 100, rest, the gesture slower (50
+    /// frames) at 250, rest.
+    fn stream() -> Vec<[Sample; 2]> {
+        let mut stream: Vec<[Sample; 2]> = (0..100).map(|_| rest()).collect();
+        stream.extend((0..40).map(gesture));
+        stream.extend((0..110).map(|_| rest()));
+        stream.extend((0..50).map(|i| gesture(i * 39 / 49)));
+        stream.extend((0..100).map(|_| rest()));
+        stream
+    }
+
+    /// Events (label, window end frame, ratio) of a stream through a matcher of `cfg`.
+    fn events_of(t: &Owned, cfg: MatcherConfig) -> Vec<(String, u64, f32)> {
+        let mut m = Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(t, cfg).unwrap();
+        let mut out = Vec::new();
+        let frame_of = |e: &Event<'_>| (e.window_end.micros() / 10_000) as u64;
+        for (i, f) in stream().iter().enumerate() {
+            for e in m.feed(Instant::from_millis(i as i64 * 10), f).unwrap() {
+                assert!(e.window_start <= e.window_end && e.window_end <= e.decided_at);
+                out.push((e.label.to_string(), frame_of(&e), e.ratio));
+            }
+        }
+        for e in m.flush() {
+            out.push((e.label.to_string(), frame_of(&e), e.ratio));
+        }
+        out
+    }
+
+    #[test]
+    fn spring_fires_once_per_gesture_with_its_subsequence() {
+        let t = templates();
+        let cfg = MatcherConfig {
+            metric: Metric::Spring,
+            ..MatcherConfig::default()
+        };
+        let ev = events_of(&t, cfg);
+        assert_eq!(ev.len(), 2, "{ev:?}");
+        assert!((129..=141).contains(&ev[0].1), "{ev:?}");
+        assert!((289..=301).contains(&ev[1].1), "{ev:?}");
+        assert!(ev.iter().all(|e| e.2 < 1.0));
+    }
+
+    #[test]
+    fn spring_needs_frames_and_capacity() {
+        let mut t = templates();
+        let cfg = MatcherConfig {
+            metric: Metric::Spring,
+            ..MatcherConfig::default()
+        };
+        assert!(matches!(
+            Matcher::<'_, Owned, 2, 128, 64, 2, 0, 16>::new(&t, cfg),
+            Err(StreamError::CapacityExceeded {
+                what: Capacity::SpringFrames,
+                capacity: 16
+            })
+        ));
+        t.spring_thresholds[0] = f32::NAN;
+        assert!(matches!(
+            Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(&t, cfg),
+            Err(StreamError::BadConfig)
+        ));
+    }
+
+    #[test]
+    fn competition_keeps_the_smaller_ratio() {
+        let mut t = templates();
+        // A twin of the template with a looser threshold: the same distances, smaller ratios.
+        t.labels.push("twin");
+        t.thresholds.push(30.0);
+        t.frames.push(40);
+        t.features.push(t.features[0].clone());
+        t.spring.push(t.spring[0].clone());
+        t.spring_thresholds.push(400.0);
+        for metric in [Metric::Emd, Metric::Spring] {
+            let base = MatcherConfig {
+                metric,
+                hop: 2,
+                ..MatcherConfig::default()
+            };
+            let all = events_of(&t, base);
+            assert_eq!(all.len(), 4, "{metric:?} {all:?}");
+            let cfg = MatcherConfig {
+                compete: Some(Competition::default()),
+                ..base
+            };
+            let won = events_of(&t, cfg);
+            assert_eq!(won.len(), 2, "{metric:?} {won:?}");
+            assert!(won.iter().all(|e| e.0 == "twin"), "{metric:?} {won:?}");
         }
     }
 

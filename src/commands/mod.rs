@@ -4,6 +4,7 @@
 pub mod classify;
 pub mod convert;
 pub mod eval;
+pub mod eval_spot;
 pub mod features;
 pub mod info;
 pub mod search;

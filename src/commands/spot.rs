@@ -4,18 +4,25 @@
 //! The recording's joints are matched to the pack's by name (the pack's order wins; a joint the
 //! recording lacks is an error), and a recording at another frame rate than the pack's is
 //! resampled to it, since template durations are counted in frames.
+//!
+//! `--metric spring` runs SPRING (streaming subsequence DTW over the templates' raw frames)
+//! through the same matcher; competition among overlapping events of different templates is on
+//! unless `--no-compete` (README, "Spotting").
 
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use morphmatch_core::matcher::{FeatureMode, MatcherConfig, Templates, MAX_SCALES};
+use clap::ValueEnum;
+use morphmatch_core::matcher::{
+    Competition, FeatureMode, MatcherConfig, Metric, Templates, MAX_SCALES,
+};
 use morphmatch_core::pack::Pack;
 
 use crate::cli::{Error, EXIT_NOT_FOUND, EXIT_OK};
 use crate::commands::ReadArgs;
 use crate::motion::Clip;
-use crate::spotting::{new_matcher, replay, SpotEvent, TEMPLATES};
+use crate::spotting::{new_matcher, replay, SpotEvent, WithThresholds, TEMPLATES};
 
 /// Arguments of `spot`.
 #[derive(Debug, Args)]
@@ -27,6 +34,59 @@ pub struct SpotArgs {
     /// The recording to spot gestures in.
     #[arg(value_name = "FILE")]
     pub file: PathBuf,
+
+    /// How to match.
+    #[command(flatten)]
+    pub matching: MatchArgs,
+
+    /// Print one JSON object per event instead of a table.
+    #[arg(long)]
+    pub json: bool,
+
+    /// How to read the recording.
+    #[command(flatten)]
+    pub read: ReadArgs,
+}
+
+/// The distance to spot with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MetricArg {
+    /// The motion distance (EMD over key points), local minima of its curve.
+    Emd,
+    /// SPRING: streaming subsequence DTW over the templates' raw frames.
+    Spring,
+}
+
+/// Matcher flags shared by `spot` and `eval-spot`.
+#[derive(Debug, Clone, Args)]
+pub struct MatchArgs {
+    /// The distance: emd or spring.
+    ///
+    /// Both run in the core's matcher and give the same events; spring uses each template's
+    /// SPRING threshold and ignores --hop and --scales.
+    #[arg(long, value_name = "METRIC", value_enum, default_value_t = MetricArg::Emd)]
+    pub metric: MetricArg,
+
+    /// Let every template fire on its own, without competition.
+    ///
+    /// By default, events of different templates whose windows overlap by at least
+    /// --overlap of the shorter compete and only the smallest distance/threshold is kept.
+    #[arg(long)]
+    pub no_compete: bool,
+
+    /// Seconds an event waits for competitors before it is released.
+    ///
+    /// Adds to the latency of every event.
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.3, value_parser = nonneg)]
+    pub hold: f64,
+
+    /// Share of the shorter window two events must overlap by to compete.
+    #[arg(long, value_name = "SHARE", default_value_t = 1.0 / 3.0, value_parser = share)]
+    pub overlap: f32,
+
+    /// Multiply every template's threshold by this (tighter below 1).
+    #[arg(long, value_name = "F", default_value_t = 1.0, value_parser = nonneg_f32)]
+    pub threshold_scale: f32,
 
     /// Evaluate every N frames.
     ///
@@ -42,14 +102,27 @@ pub struct SpotArgs {
     /// Compute window features by batch Douglas-Peucker instead of incrementally (a check).
     #[arg(long)]
     pub batch: bool,
+}
 
-    /// Print one JSON object per event instead of a table.
-    #[arg(long)]
-    pub json: bool,
+fn nonneg(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("{s:?} is not a number >= 0")),
+    }
+}
 
-    /// How to read the recording.
-    #[command(flatten)]
-    pub read: ReadArgs,
+fn nonneg_f32(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("{s:?} is not a number >= 0")),
+    }
+}
+
+fn share(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
+        _ => Err(format!("{s:?} is not a share in [0, 1]")),
+    }
 }
 
 fn scale(s: &str) -> Result<f32, String> {
@@ -75,11 +148,28 @@ pub fn parse_pack<'a>(bytes: &'a [u8], path: &Path) -> Result<Pack<'a, TEMPLATES
     Pack::parse(bytes).map_err(|e| Error::new(e).context(path.display().to_string()))
 }
 
-/// The matcher settings from the command line.
+/// The matcher settings from the command line, for a stream at `fps`.
 ///
 /// # Errors
 /// More than [`MAX_SCALES`] scales.
-pub fn matcher_config(hop: u32, scales: &[f32], batch: bool) -> Result<MatcherConfig, Error> {
+pub fn matcher_config(m: &MatchArgs, fps: f64) -> Result<MatcherConfig, Error> {
+    let mut cfg = scales_config(m.hop, &m.scales, m.batch)?;
+    cfg.metric = match m.metric {
+        MetricArg::Emd => Metric::Emd,
+        MetricArg::Spring => Metric::Spring,
+    };
+    cfg.compete = (!m.no_compete).then(|| Competition {
+        hold: (m.hold * fps).round() as u32,
+        overlap: m.overlap,
+    });
+    Ok(cfg)
+}
+
+/// The hop, scales and feature mode of a matcher configuration.
+///
+/// # Errors
+/// More than [`MAX_SCALES`] scales.
+pub fn scales_config(hop: u32, scales: &[f32], batch: bool) -> Result<MatcherConfig, Error> {
     if scales.is_empty() || scales.len() > MAX_SCALES {
         return Err(Error::new(format!(
             "--scales: expected 1 to {MAX_SCALES} scales, found {}",
@@ -139,12 +229,13 @@ pub fn run(a: &SpotArgs) -> Result<u8, Error> {
     let bytes = read_pack_bytes(&a.templates)?;
     let pack = parse_pack(&bytes, &a.templates)?;
     let names = pack_joint_names(&pack);
-    let clip = a.read.read(&a.file)?;
+    let clip = super::eval_spot::kinect_default(&a.read).read(&a.file)?;
     let file = a.file.display().to_string();
     let clip = conform(&clip, &pack, &names, f64::from(pack.fps()))
         .map_err(|e| e.context(file.clone()))?;
-    let cfg = matcher_config(a.hop, &a.scales, a.batch)?;
-    let mut matcher = new_matcher(&pack, cfg)
+    let cfg = matcher_config(&a.matching, f64::from(pack.fps()))?;
+    let set = WithThresholds::scaled(&pack, a.matching.threshold_scale);
+    let mut matcher = new_matcher(&set, cfg)
         .map_err(|e| Error::new(e).context(a.templates.display().to_string()))?;
     let out = replay(&mut matcher, &clip).map_err(|e| Error::new(e).context(file.clone()))?;
     print_events(&out.events, a.json)?;

@@ -5,5 +5,6 @@ mod cli;
 mod evaluation;
 mod formats;
 mod retrieval;
+mod spot_eval;
 mod spotting;
 mod templates;

@@ -1,0 +1,347 @@
+//! `morphmatch eval-spot --templates PACK --truth TRUTH.csv FILES...`: spot every recording with
+//! the core's matcher and score the events against truth action points (README, "Spotting";
+//! the rule is [`crate::spot_eval`]): per label precision, recall, F1, macro averages, latency.
+//!
+//! With `--train FILE,...` the thresholds are first calibrated on training recordings (never the
+//! evaluated ones): every pack threshold is multiplied by each factor of [`SWEEP`], the training
+//! recordings are spotted with the real matcher, and the factor of the best training macro F1 is
+//! used for the evaluated run.
+
+use std::collections::BTreeMap;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use morphmatch_core::matcher::{MatcherConfig, Templates};
+
+use super::spot::{
+    conform, matcher_config, pack_joint_names, parse_pack, read_pack_bytes, MatchArgs,
+};
+use super::ReadArgs;
+use crate::cli::{Error, EXIT_OK};
+use crate::formats::Layout;
+use crate::spot_eval::{quantile, read_truth, score, Detection, SpotScore};
+use crate::spotting::{new_matcher, replay, SpotEvent, WithThresholds};
+
+/// Arguments of `eval-spot`.
+#[derive(Debug, Args)]
+pub struct EvalSpotArgs {
+    /// The template pack.
+    #[arg(long, value_name = "PACK")]
+    pub templates: PathBuf,
+
+    /// Truth action points: `file,time_s,label` (file matched by file name).
+    #[arg(long, value_name = "TRUTH")]
+    pub truth: PathBuf,
+
+    /// Recordings to spot in.
+    #[arg(value_name = "FILES", required = true)]
+    pub files: Vec<PathBuf>,
+
+    /// Seconds an event may be from its truth point.
+    #[arg(long, value_name = "SECONDS", default_value_t = 1.0)]
+    pub tolerance: f64,
+
+    /// Sequences (seq_id) of each file to spot separately, comma-separated (mocap6).
+    ///
+    /// Each becomes a stream named `<file name>#<id>` in the truth file.
+    #[arg(long, value_name = "IDS", value_delimiter = ',')]
+    pub sequences: Vec<String>,
+
+    /// Training recordings to calibrate thresholds on, comma-separated.
+    #[arg(long, value_name = "FILES", value_delimiter = ',')]
+    pub train: Vec<PathBuf>,
+
+    /// Training sequences (with --train on a multi-sequence file), comma-separated.
+    #[arg(long, value_name = "IDS", value_delimiter = ',')]
+    pub train_sequences: Vec<String>,
+
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+
+    /// How to match.
+    #[command(flatten)]
+    pub matching: MatchArgs,
+
+    /// How to read the recordings (kinect20: relative to HipCenter unless --relative-to names
+    /// another joint or `none`, as `templates build`).
+    #[command(flatten)]
+    pub read: ReadArgs,
+}
+
+/// The reading flags with the Kinect default of `templates build`.
+pub fn kinect_default(r: &ReadArgs) -> ReadArgs {
+    let mut r = r.clone();
+    match r.relative_to.as_deref() {
+        Some("none") => r.relative_to = None,
+        None if r.layout == Layout::Kinect20 => r.relative_to = Some("HipCenter".into()),
+        _ => {}
+    }
+    r
+}
+
+/// One stream: a path, an optional sequence, its name in the truth file.
+#[derive(Debug, Clone)]
+struct Stream {
+    path: PathBuf,
+    sequence: Option<String>,
+    name: String,
+}
+
+fn streams(files: &[PathBuf], sequences: &[String]) -> Vec<Stream> {
+    let mut out = Vec::new();
+    for p in files {
+        let base = p.file_name().map_or_else(
+            || p.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        if sequences.is_empty() {
+            out.push(Stream {
+                path: p.clone(),
+                sequence: None,
+                name: base,
+            });
+        } else {
+            for s in sequences {
+                out.push(Stream {
+                    path: p.clone(),
+                    sequence: Some(s.clone()),
+                    name: format!("{base}#{s}"),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Events per stream name, as a worker returns them.
+type Spotted = Vec<(String, Vec<SpotEvent>)>;
+
+/// Spot every stream (two at a time); events per stream name.
+fn spot_all<T: Templates + Sync>(
+    set: &T,
+    names: &[String],
+    fps: f64,
+    cfg: MatcherConfig,
+    read: &ReadArgs,
+    streams: &[Stream],
+) -> Result<BTreeMap<String, Vec<SpotEvent>>, Error> {
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(2);
+    let chunks: Vec<&[Stream]> = streams
+        .chunks(streams.len().div_ceil(workers).max(1))
+        .collect();
+    let results: Vec<Result<Spotted, Error>> = std::thread::scope(|s| {
+        let hs: Vec<_> = chunks
+            .iter()
+            .map(|chunk| {
+                s.spawn(move || {
+                    let mut out = Vec::new();
+                    for st in *chunk {
+                        let mut r = read.clone();
+                        if st.sequence.is_some() {
+                            r.sequence.clone_from(&st.sequence);
+                        }
+                        let file = st.name.clone();
+                        let clip = r.read(&st.path)?;
+                        let clip =
+                            conform(&clip, set, names, fps).map_err(|e| e.context(file.clone()))?;
+                        let mut m = new_matcher(set, cfg).map_err(Error::new)?;
+                        let rep = replay(&mut m, &clip)
+                            .map_err(|e| Error::new(e).context(file.clone()))?;
+                        out.push((file, rep.events));
+                    }
+                    Ok(out)
+                })
+            })
+            .collect();
+        hs.into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(Error::new("a spotting worker panicked")))
+            })
+            .collect()
+    });
+    let mut out = BTreeMap::new();
+    for r in results {
+        out.extend(r?);
+    }
+    Ok(out)
+}
+
+/// Threshold factors the calibration tries on the training recordings.
+const SWEEP: &[f32] = &[0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2];
+
+/// Events as the evaluation sees them: label and decision time.
+fn detections(ev: &BTreeMap<String, Vec<SpotEvent>>) -> BTreeMap<String, Vec<Detection>> {
+    ev.iter()
+        .map(|(f, v)| {
+            let d = v
+                .iter()
+                .map(|e| Detection {
+                    label: e.label.clone(),
+                    time_s: e.decided_s,
+                })
+                .collect();
+            (f.clone(), d)
+        })
+        .collect()
+}
+
+/// Run `eval-spot`.
+///
+/// # Errors
+/// Reading the pack, the truth or a recording; a matcher error.
+pub fn run(a: &EvalSpotArgs) -> Result<u8, Error> {
+    let bytes = read_pack_bytes(&a.templates)?;
+    let pack = parse_pack(&bytes, &a.templates)?;
+    let names = pack_joint_names(&pack);
+    let fps = f64::from(pack.fps());
+    let truth = read_truth(&a.truth)?;
+    let read = kinect_default(&a.read);
+    let cfg = matcher_config(&a.matching, fps)?;
+    let spring = cfg.metric == morphmatch_core::matcher::Metric::Spring;
+    let base = WithThresholds::scaled(&pack, a.matching.threshold_scale);
+    let mut calibrated: Option<(f32, Vec<(f32, f64)>)> = None;
+    let mut set = base;
+    if !a.train.is_empty() {
+        let train = streams(&a.train, &a.train_sequences);
+        let mut sweep = Vec::new();
+        for &f in SWEEP {
+            let cand = WithThresholds::scaled(&pack, a.matching.threshold_scale * f);
+            let ev = spot_all(&cand, &names, fps, cfg, &read, &train)?;
+            let f1 = score(&truth, &detections(&ev), a.tolerance).macro_prf().2;
+            sweep.push((f, f1));
+        }
+        let (f, _) =
+            sweep.iter().copied().fold(
+                (1.0, f64::NEG_INFINITY),
+                |b, x| if x.1 > b.1 { x } else { b },
+            );
+        set = WithThresholds::scaled(&pack, a.matching.threshold_scale * f);
+        calibrated = Some((f, sweep));
+    }
+    let test = streams(&a.files, &a.sequences);
+    let events = spot_all(&set, &names, fps, cfg, &read, &test)?;
+    let sc = score(&truth, &detections(&events), a.tolerance);
+    let thresholds: Vec<(String, f32)> = (0..set.count())
+        .map(|k| {
+            let t = if spring { set.spring[k] } else { set.emd[k] };
+            (set.label(k).to_string(), t)
+        })
+        .collect();
+    let mut w = io::stdout().lock();
+    if a.json {
+        writeln!(
+            w,
+            "{}",
+            report_json(&sc, a, &thresholds, calibrated.as_ref())
+        )?;
+    } else {
+        print_report(
+            &mut w,
+            &sc,
+            a,
+            &thresholds,
+            calibrated.as_ref(),
+            &a.templates,
+        )?;
+    }
+    w.flush()?;
+    Ok(EXIT_OK)
+}
+
+/// The calibration: the factor chosen, and the training macro F1 of every factor.
+type Calibrated = (f32, Vec<(f32, f64)>);
+
+fn report_json(
+    sc: &SpotScore,
+    a: &EvalSpotArgs,
+    th: &[(String, f32)],
+    cal: Option<&Calibrated>,
+) -> serde_json::Value {
+    let (p, r, f) = sc.macro_prf();
+    let lat = sc.latencies();
+    let labels: Vec<serde_json::Value> = sc
+        .labels
+        .iter()
+        .map(|(l, s)| {
+            serde_json::json!({
+                "label": l, "tp": s.tp, "fp": s.fp, "fn": s.fn_,
+                "precision": s.precision(), "recall": s.recall(), "f1": s.f1(),
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "metric": format!("{:?}", a.matching.metric).to_lowercase(),
+        "tolerance_s": a.tolerance,
+        "compete": !a.matching.no_compete,
+        "calibration": cal.map(|(f, sw)| serde_json::json!({
+            "factor": f,
+            "train_macro_f1": sw.iter().map(|(f, v)| serde_json::json!({"factor": f, "f1": v})).collect::<Vec<_>>(),
+        })),
+        "macro": {"precision": p, "recall": r, "f1": f},
+        "latency_s": {"median": quantile(&lat, 0.5), "p90": quantile(&lat, 0.9), "n": lat.len()},
+        "labels": labels,
+        "thresholds": th.iter().map(|(l, t)| serde_json::json!({"label": l, "threshold": t})).collect::<Vec<_>>(),
+    })
+}
+
+fn print_report(
+    w: &mut impl Write,
+    sc: &SpotScore,
+    a: &EvalSpotArgs,
+    th: &[(String, f32)],
+    cal: Option<&Calibrated>,
+    pack: &Path,
+) -> io::Result<()> {
+    writeln!(
+        w,
+        "{}: metric {:?}, tolerance {} s, competition {}, thresholds {}",
+        pack.display(),
+        a.matching.metric,
+        a.tolerance,
+        if a.matching.no_compete { "off" } else { "on" },
+        match cal {
+            Some((f, _)) => format!("the pack's x {f} (calibrated on --train)"),
+            None => "from the pack".into(),
+        }
+    )?;
+    writeln!(
+        w,
+        "{:<12} {:>5} {:>5} {:>5} {:>9} {:>7} {:>6}",
+        "label", "tp", "fp", "fn", "precision", "recall", "f1"
+    )?;
+    for (l, s) in &sc.labels {
+        writeln!(
+            w,
+            "{:<12} {:>5} {:>5} {:>5} {:>9.3} {:>7.3} {:>6.3}",
+            l,
+            s.tp,
+            s.fp,
+            s.fn_,
+            s.precision(),
+            s.recall(),
+            s.f1()
+        )?;
+    }
+    let (p, r, f) = sc.macro_prf();
+    writeln!(w, "macro        precision {p:.3} recall {r:.3} f1 {f:.3}")?;
+    let lat = sc.latencies();
+    writeln!(
+        w,
+        "latency s    median {:.3} p90 {:.3} ({} true positives)",
+        quantile(&lat, 0.5),
+        quantile(&lat, 0.9),
+        lat.len()
+    )?;
+    if let Some((_, sweep)) = cal {
+        let line: Vec<String> = sweep.iter().map(|(f, v)| format!("x{f}: {v:.3}")).collect();
+        writeln!(w, "train f1     {}", line.join("  "))?;
+        let line: Vec<String> = th.iter().map(|(l, t)| format!("{l}={t:.4}")).collect();
+        writeln!(w, "thresholds   {}", line.join(" "))?;
+    }
+    Ok(())
+}

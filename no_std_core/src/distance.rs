@@ -64,12 +64,48 @@ impl Distance {
 /// Radius of the circle that embeds an angle in degrees so that arc length equals degrees.
 const R: f32 = 180.0 / core::f32::consts::PI;
 
+/// Largest error of [`sincos_deg`]'s sine or cosine (Taylor remainders at half angle, doubled,
+/// plus f32 rounding; the unit test checks it against libm over the whole range).
+const SINCOS_ERR: f32 = 2e-6;
+
+/// How far an approximate centroid may sit from the exact embedding's: three circles of radius R,
+/// each point within `2 SINCOS_ERR R` (sine and cosine), plus f32 rounding of the mass-weighted
+/// sums (1e-3 degrees, generous).
+const SINCOS_MARGIN: f32 = 1.733 * 2.0 * SINCOS_ERR * R + 1e-3;
+
+/// 1.5 · 2^23: adding and subtracting it rounds an f32 below 2^22 to an integer.
+const ROUND_MAGIC: f32 = 12_582_912.0;
+
+/// Sine and cosine of an angle in degrees, by polynomials: reduce to [-180, 180], halve, Taylor
+/// series to the 11th (sine) and 10th (cosine) power on [-π/2, π/2], then double the angle. About
+/// five times cheaper than libm's `sincosf`, which is the cost of the angle centroid bound.
+#[inline]
+fn sincos_deg(x: f32) -> (f32, f32) {
+    let turns = (x * (1.0 / 360.0) + ROUND_MAGIC) - ROUND_MAGIC;
+    let d = x - 360.0 * turns;
+    if !(-180.5..=180.5).contains(&d) {
+        // Magnitudes beyond 1.5e9 degrees (or NaN): the exact routine.
+        return libm::sincosf(x.to_radians());
+    }
+    let h = d * (core::f32::consts::PI / 360.0);
+    let h2 = h * h;
+    let s = h
+        * (1.0
+            - h2 / 6.0
+                * (1.0 - h2 / 20.0 * (1.0 - h2 / 42.0 * (1.0 - h2 / 72.0 * (1.0 - h2 / 110.0)))));
+    let c = 1.0
+        - h2 / 2.0 * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0 * (1.0 - h2 / 56.0 * (1.0 - h2 / 90.0))));
+    (2.0 * s * c, 1.0 - 2.0 * s * s)
+}
+
 /// The mass-weighted centroid of one joint's feature set in the space where its lower bound is
 /// a Euclidean distance (see the [module docs](self)). Compute it once per set and reuse it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Centroid {
     /// Linear: (x, y, z, lambda·t, 0, 0, 0); angle: (R cos x, R sin x, ..., lambda·t).
     c: [f32; 7],
+    /// How far this centroid may sit from the exact one (the angle embedding's polynomial error).
+    slack: f32,
 }
 
 impl Centroid {
@@ -90,7 +126,7 @@ impl Centroid {
                 }
                 JointKind::Angle => {
                     for k in 0..3 {
-                        let (s, co) = libm::sincosf(f.p[k].to_radians());
+                        let (s, co) = sincos_deg(f.p[k]);
                         c[2 * k] += m * R * co;
                         c[2 * k + 1] += m * R * s;
                     }
@@ -102,7 +138,12 @@ impl Centroid {
             return Centroid::default();
         }
         c.iter_mut().for_each(|v| *v /= total);
-        Centroid { c }
+        let slack = if g.kind == JointKind::Angle {
+            SINCOS_MARGIN
+        } else {
+            0.0
+        };
+        Centroid { c, slack }
     }
 
     /// The lower bound between two sets' centroids (both computed under the same ground). NaN
@@ -113,9 +154,12 @@ impl Centroid {
             let d = self.c[k] - other.c[k];
             s += d * d;
         }
-        let d = libm::sqrtf(s);
+        // The embedding's sine and cosine are polynomials within SINCOS_ERR of the true values
+        // (and f32 sums carry rounding): each angle centroid sits within SINCOS_MARGIN of the
+        // exact embedding's, so shrinking by both slacks keeps the bound valid.
+        let d = libm::sqrtf(s) - self.slack - other.slack;
         if d.is_finite() {
-            d
+            d.max(0.0)
         } else {
             0.0
         }
@@ -225,6 +269,22 @@ mod tests {
             Feature::new([x, 0.0, 0.0], 0.0, 0.5),
             Feature::new([x, 0.0, 0.0], 1.0, 0.5),
         ]
+    }
+
+    #[test]
+    fn sincos_deg_is_within_its_error() {
+        let mut worst = 0.0f32;
+        for i in -200_000..200_000 {
+            let x = i as f32 * 0.0123;
+            let (s, c) = sincos_deg(x);
+            let (es, ec) = libm::sincos(f64::from(x).to_radians());
+            worst = worst
+                .max((f64::from(s) - es).abs() as f32)
+                .max((f64::from(c) - ec).abs() as f32);
+        }
+        assert!(worst <= SINCOS_ERR, "worst error {worst}");
+        let (s, c) = sincos_deg(1e12);
+        assert!(s.is_finite() && c.is_finite());
     }
 
     #[test]

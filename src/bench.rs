@@ -26,6 +26,24 @@ pub enum BenchCommand {
     Emd(EmdArgs),
     /// Median time per banded DTW call on random series pairs.
     Dtw(DtwArgs),
+    /// Per-frame cost of the streaming matcher on the bundled clips, and matcher sizes.
+    Spot(SpotBenchArgs),
+}
+
+/// Arguments of `bench spot`.
+#[derive(Debug, Args)]
+pub struct SpotBenchArgs {
+    /// Evaluate every N frames (1: every frame, the worst case).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub hop: u32,
+
+    /// Templates: three one-second cuts from each bundled clip, up to this many.
+    #[arg(long, value_name = "K", default_value_t = 16, value_parser = clap::value_parser!(u16).range(1..=16))]
+    pub templates: u16,
+
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `bench dtw`.
@@ -99,6 +117,7 @@ pub fn run(cmd: BenchCommand) -> Result<u8, Error> {
     match cmd {
         BenchCommand::Emd(a) => emd(&a),
         BenchCommand::Dtw(a) => dtw(&a),
+        BenchCommand::Spot(a) => spot(&a),
     }
 }
 
@@ -244,4 +263,140 @@ fn dtw(a: &DtwArgs) -> Result<u8, Error> {
 
 fn round3(x: f64) -> f64 {
     (x * 1000.0).round() / 1000.0
+}
+
+/// `bench spot`: 31-joint CMU frames at 120 Hz through a desktop matcher with templates cut from
+/// the bundled clips (three one-second cuts from each, spread over it; threshold
+/// 0.6 of the template's distance to its nearest other template), three scales; the time of each
+/// `feed` call over all eight clips replayed back to back.
+fn spot(a: &SpotBenchArgs) -> Result<u8, Error> {
+    use crate::compare::{Comparer, MotionFeatures};
+    use crate::formats::{read_path, ReadOptions};
+    use crate::spotting::{new_matcher, Template, TemplateSet};
+    use morphmatch_core::matcher::{Matcher, MatcherConfig};
+    use morphmatch_core::motion::Instant as At;
+
+    let dir = crate::tour::demo_dir();
+    let mut paths: Vec<_> = std::fs::read_dir(&dir)
+        .map_err(|e| Error::new(e).context(dir.display().to_string()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "bvh"))
+        .collect();
+    paths.sort();
+    let mut clips = Vec::new();
+    for p in &paths {
+        let mut c = read_path(p, &ReadOptions::default())?;
+        c.unwrap_angles();
+        clips.push(c);
+    }
+    let first = clips
+        .first()
+        .ok_or_else(|| Error::new("no bundled clips"))?;
+    let mut examples = Vec::new();
+    for c in &clips {
+        for part in [1, 2, 3] {
+            let s = c.frame_count().saturating_sub(120) * part / 4;
+            if s + 120 <= c.frame_count() && examples.len() < usize::from(a.templates) {
+                examples.push(c.range(s, s + 120).map_err(Error::new)?);
+            }
+        }
+    }
+    let feats: Vec<MotionFeatures> = examples
+        .iter()
+        .map(|c| MotionFeatures::paper(c).map_err(Error::new))
+        .collect::<Result<_, _>>()?;
+    let weights = vec![1.0f32; first.joint_count()];
+    let mut cmp = Comparer::new();
+    let mut templates = Vec::new();
+    for (k, f) in feats.iter().enumerate() {
+        let mut nearest = f32::INFINITY;
+        for (o, g) in feats.iter().enumerate() {
+            if o != k {
+                nearest = nearest.min(cmp.exact(f, g, &weights)?);
+            }
+        }
+        templates.push(Template {
+            label: format!("t{k}"),
+            threshold: 0.6 * nearest,
+            frames: 120,
+            features: f.joints.clone(),
+            spring: Vec::new(),
+            spring_threshold: 0.0,
+        });
+    }
+    let set = TemplateSet {
+        names: first.joint_names().to_vec(),
+        kinds: first.kinds().to_vec(),
+        weights,
+        lambda: 128.0,
+        epsilon: 10.0,
+        fps: first.fps(),
+        templates,
+    };
+    let cfg = MatcherConfig {
+        hop: a.hop,
+        ..MatcherConfig::default()
+    };
+    let mut m = new_matcher(&set, cfg)?;
+    let mut times = Vec::new();
+    let mut events = 0usize;
+    let mut frame = vec![[0.0f32; 3]; first.joint_count()];
+    let mut n = 0i64;
+    for c in &clips {
+        for i in 0..c.frame_count() {
+            for (j, s) in frame.iter_mut().enumerate() {
+                *s = c.series(j)[i];
+            }
+            let at = At::from_micros(n * 1_000_000 / 120);
+            n += 1;
+            let t0 = Instant::now();
+            let r = m.feed(at, black_box(&frame));
+            times.push(t0.elapsed().as_secs_f64() * 1e6);
+            events += r.map_err(Error::new)?.len();
+        }
+    }
+    let stats = m.stats();
+    times.sort_by(f64::total_cmp);
+    let q = |p: f64| times[((times.len() - 1) as f64 * p).round() as usize];
+    let mean = times.iter().sum::<f64>() / times.len() as f64;
+    let desktop = std::mem::size_of::<crate::spotting::DesktopMatcher<'_, TemplateSet>>();
+    let micro = std::mem::size_of::<Matcher<'_, TemplateSet, 6, 256, 32, 8>>();
+    let mut w = io::stdout().lock();
+    if a.json {
+        writeln!(
+            w,
+            "{}",
+            serde_json::json!({
+                "frames": times.len(), "joints": first.joint_count(), "templates": set.templates.len(),
+                "scales": 3, "hop": a.hop, "events": events,
+                "windows": stats.windows, "abandoned": stats.abandoned,
+                "frame_us": {"median": round3(q(0.5)), "mean": round3(mean), "p90": round3(q(0.9)),
+                             "p99": round3(q(0.99)), "max": round3(q(1.0))},
+                "matcher_bytes": {"desktop": desktop, "micro_6j_256f_32p_8t": micro},
+            })
+        )?;
+    } else {
+        writeln!(
+            w,
+            "{} frames, {} joints, {} templates x 3 scales, hop {}: {} events; {} windows, {} abandoned by the bounds",
+            times.len(),
+            first.joint_count(),
+            set.templates.len(),
+            a.hop,
+            events,
+            stats.windows,
+            stats.abandoned
+        )?;
+        writeln!(
+            w,
+            "µs per frame: median {:.1}  mean {:.1}  p90 {:.1}  p99 {:.1}  max {:.1}  (a 120 Hz frame lasts 8333)",
+            q(0.5),
+            mean,
+            q(0.9),
+            q(0.99),
+            q(1.0)
+        )?;
+        writeln!(w, "matcher state: desktop {desktop} bytes; micro (6 joints, 256 frames, 32 points, 8 templates, no raw ring) {micro} bytes")?;
+    }
+    Ok(EXIT_OK)
 }

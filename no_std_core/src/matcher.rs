@@ -47,7 +47,7 @@
 //! [`Templates`] trait (a zero-copy pack in flash, say) and decoded into a scratch buffer one at a
 //! time. Nothing allocates; no input panics: a bad frame is an error and is ignored.
 
-use crate::distance::{motion_distance, Distance};
+use crate::distance::{motion_distance, Centroid, Distance};
 use crate::dtw::FrameMetric;
 use crate::emd::{EmdSolver, Ground};
 use crate::error::{Capacity, StreamError};
@@ -308,6 +308,14 @@ pub struct Matcher<
     win_len: [usize; J],
     tpl: [[Feature; P]; J],
     tpl_len: [usize; J],
+    /// The window whose features are in `win` (its start frame and the frame it ends at), and
+    /// its per-joint centroids, so templates sharing a window length share its features.
+    win_at: Option<(u64, u64)>,
+    win_centroids: [Centroid; J],
+    /// Per template and joint, the centroid of its features (for the lower bounds), and the best
+    /// distance and window of the current evaluation.
+    tpl_centroids: [[Centroid; J]; K],
+    best: [(f32, (u64, u64, f32)); K],
     batch: [Sample; R],
     kinds: [JointKind; J],
     /// The current frame, unwrapped, and a decoded SPRING template frame.
@@ -401,6 +409,10 @@ impl<
             win_len: [0; J],
             tpl: [[Feature::default(); P]; J],
             tpl_len: [0; J],
+            win_at: None,
+            win_centroids: [Centroid::default(); J],
+            tpl_centroids: [[Centroid::default(); J]; K],
+            best: [(f32::INFINITY, (0, 0, 1.0)); K],
             batch: [[0.0; 3]; R],
             kinds: [JointKind::Angle; J],
             frame: [[0.0; 3]; J],
@@ -459,6 +471,9 @@ impl<
                 return Err(StreamError::BadConfig);
             }
             m.load_template(k)?;
+            for j in 0..joints {
+                m.tpl_centroids[k][j] = Centroid::of(&m.tpl[j][..m.tpl_len[j]], &m.grounds[j]);
+            }
         }
         Ok(m)
     }
@@ -535,8 +550,10 @@ impl<
                 }
             }
         } else if frame % u64::from(self.cfg.hop) == 0 {
+            self.win_at = None;
+            self.distances(frame)?;
             for k in 0..self.templates.count() {
-                if let Some(e) = self.evaluate(k, frame, time)? {
+                if let Some(e) = self.decide(k, frame, time) {
                     let _ = found.push(e);
                 }
             }
@@ -682,57 +699,86 @@ impl<
         let _ = out.push(e);
     }
 
-    /// Evaluate template `k` at `frame`; an event if its curve just had a minimum.
-    fn evaluate(
-        &mut self,
-        k: usize,
-        frame: u64,
-        time: Instant,
-    ) -> Result<Option<Event<'t>>, StreamError> {
+    /// Every awake template's smallest distance over the scales at `frame`, into `best`. Scales
+    /// are the outer loop so that templates of equal duration share one window's features and
+    /// centroids; the summed centroid bounds (template centroids cached) skip a template before
+    /// its features are even decoded.
+    fn distances(&mut self, frame: u64) -> Result<(), StreamError> {
+        let templates = self.templates;
+        let count = templates.count();
+        for k in 0..count {
+            self.best[k] = (f32::INFINITY, (0, 0, 1.0));
+        }
+        let n = self.joints;
+        for si in 0..self.cfg.scale_count {
+            let s = self.cfg.scales[si];
+            for k in 0..count {
+                if frame < self.tracks[k].quiet_until {
+                    continue;
+                }
+                let len = window_frames(templates.frames(k), s);
+                if len > frame + 1 {
+                    continue;
+                }
+                let start = frame + 1 - len;
+                if self.win_at != Some((start, frame)) {
+                    self.window_features(start, frame)?;
+                    for j in 0..n {
+                        self.win_centroids[j] =
+                            Centroid::of(&self.win[j][..self.win_len[j]], &self.grounds[j]);
+                    }
+                    self.win_at = Some((start, frame));
+                }
+                self.stats.windows += 1;
+                let bound = templates.threshold(k).min(self.best[k].0);
+                let lb: f32 = (0..n)
+                    .map(|j| {
+                        self.weights[j] * self.win_centroids[j].bound(&self.tpl_centroids[k][j])
+                    })
+                    .sum();
+                if lb > bound {
+                    self.stats.abandoned += 1;
+                    continue;
+                }
+                self.load_template(k)?;
+                let win: [&[Feature]; J] =
+                    core::array::from_fn(|j| &self.win[j][..self.win_len[j]]);
+                let tpl: [&[Feature]; J] =
+                    core::array::from_fn(|j| &self.tpl[j][..self.tpl_len[j]]);
+                match motion_distance(
+                    &mut self.solver,
+                    &win[..n],
+                    &tpl[..n],
+                    &self.weights[..n],
+                    &self.grounds[..n],
+                    bound,
+                )
+                .map_err(StreamError::Distance)?
+                {
+                    Distance::Exact(d) if d < self.best[k].0 => {
+                        self.best[k] = (d, (start, frame, s))
+                    }
+                    Distance::Exact(_) => {}
+                    Distance::Abandoned { .. } => self.stats.abandoned += 1,
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Template `k`'s distance curve after this evaluation: an event if it just had a minimum
+    /// below the threshold.
+    fn decide(&mut self, k: usize, frame: u64, time: Instant) -> Option<Event<'t>> {
         if frame < self.tracks[k].quiet_until {
             self.tracks[k] = Track {
                 quiet_until: self.tracks[k].quiet_until,
                 ..IDLE
             };
-            return Ok(None);
+            return None;
         }
         let templates = self.templates;
         let threshold = templates.threshold(k);
-        let frames = templates.frames(k);
-        self.load_template(k)?;
-        let mut best = f32::INFINITY;
-        let mut best_win = (0, 0, 1.0);
-        for si in 0..self.cfg.scale_count {
-            let s = self.cfg.scales[si];
-            let len = window_frames(frames, s);
-            if len > frame + 1 {
-                continue;
-            }
-            let start = frame + 1 - len;
-            self.window_features(start, frame)?;
-            self.stats.windows += 1;
-            let win: [&[Feature]; J] = core::array::from_fn(|j| &self.win[j][..self.win_len[j]]);
-            let tpl: [&[Feature]; J] = core::array::from_fn(|j| &self.tpl[j][..self.tpl_len[j]]);
-            let n = self.joints;
-            let bound = threshold.min(best);
-            match motion_distance(
-                &mut self.solver,
-                &win[..n],
-                &tpl[..n],
-                &self.weights[..n],
-                &self.grounds[..n],
-                bound,
-            )
-            .map_err(StreamError::Distance)?
-            {
-                Distance::Exact(d) if d < best => {
-                    best = d;
-                    best_win = (start, frame, s);
-                }
-                Distance::Exact(_) => {}
-                Distance::Abandoned { .. } => self.stats.abandoned += 1,
-            }
-        }
+        let (best, best_win) = self.best[k];
         let d0 = if best < threshold {
             best
         } else {
@@ -740,14 +786,14 @@ impl<
         };
         let t = self.tracks[k];
         if t.d1 < threshold && t.d1 <= t.d2 && t.d1 < d0 {
-            let refractory = self.cfg.refractory.unwrap_or(frames / 2);
+            let refractory = self.cfg.refractory.unwrap_or(templates.frames(k) / 2);
             self.tracks[k] = Track {
                 quiet_until: frame + u64::from(refractory) + 1,
                 ..IDLE
             };
             self.stats.events += 1;
             let (ws, we, scale) = t.win1;
-            return Ok(Some(Event {
+            return Some(Event {
                 template: k,
                 label: templates.label(k),
                 distance: t.d1,
@@ -760,7 +806,7 @@ impl<
                 window_start: self.times[(ws % W as u64) as usize],
                 window_end: self.times[(we % W as u64) as usize],
                 decided_at: time,
-            }));
+            });
         }
         self.tracks[k] = Track {
             d1: d0,
@@ -768,7 +814,7 @@ impl<
             win1: best_win,
             quiet_until: t.quiet_until,
         };
-        Ok(None)
+        None
     }
 
     /// Window features of every joint for `[start, now]` into the window scratch.

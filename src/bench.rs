@@ -136,39 +136,58 @@ pub fn random_features(rng: &mut fastrand::Rng, n: usize) -> Vec<Feature> {
 }
 
 /// Median microseconds per EMD call for each size.
+///
+/// Each size is solved by a solver of capacity 16, 64 or 128, the smallest that holds it, as a
+/// caller sizes its solver to its data (the solver's fixed arrays are sized by its capacity).
 pub fn time_emd(sizes: &[u16], problems: u32, seed: u64) -> Result<Vec<(u16, f64)>, Error> {
     let mut rng = fastrand::Rng::with_seed(seed);
-    let mut solver = Box::new(EmdSolver::<128>::new());
+    let mut s16 = Box::new(EmdSolver::<16>::new());
+    let mut s64 = Box::new(EmdSolver::<64>::new());
+    let mut s128 = Box::new(EmdSolver::<128>::new());
+    let mut out = Vec::with_capacity(sizes.len());
+    for &n in sizes {
+        let us = match n {
+            0..=16 => time_size(&mut s16, &mut rng, n.into(), problems)?,
+            17..=64 => time_size(&mut s64, &mut rng, n.into(), problems)?,
+            _ => time_size(&mut s128, &mut rng, n.into(), problems)?,
+        };
+        out.push((n, us));
+    }
+    Ok(out)
+}
+
+/// Median microseconds per call for problems of `n` points a side.
+fn time_size<const N: usize>(
+    solver: &mut EmdSolver<N>,
+    rng: &mut fastrand::Rng,
+    n: usize,
+    problems: u32,
+) -> Result<f64, Error> {
     let ground = Ground {
         lambda: 1.0,
         kind: JointKind::Linear,
     };
-    let mut out = Vec::with_capacity(sizes.len());
-    for &n in sizes {
-        let n = usize::from(n);
-        // Enough repetitions that one timing spans about 20 µs or more.
-        let reps = (2000 / (n * n)).clamp(1, 200);
-        let mut times = Vec::with_capacity(problems as usize);
-        for _ in 0..problems {
-            let a = random_features(&mut rng, n);
-            let b = random_features(&mut rng, n);
-            solver
-                .emd(&a, &b, &ground)
-                .map_err(|e| Error::new(e).context("emd"))?;
-            let mut best = f64::INFINITY;
-            for _ in 0..3 {
-                let t0 = Instant::now();
-                for _ in 0..reps {
-                    black_box(solver.emd(black_box(&a), black_box(&b), &ground).ok());
-                }
-                best = best.min(t0.elapsed().as_secs_f64() * 1e6 / reps as f64);
+    // Enough repetitions that one timing spans about 20 µs or more.
+    let reps = (2000 / (n * n)).clamp(1, 200);
+    let mut times = Vec::with_capacity(problems as usize);
+    for _ in 0..problems {
+        let a = random_features(rng, n);
+        let b = random_features(rng, n);
+        solver
+            .emd(&a, &b, &ground)
+            .map_err(|e| Error::new(e).context("emd"))?;
+        let mut best = f64::INFINITY;
+        for _ in 0..3 {
+            let t0 = Instant::now();
+            for _ in 0..reps {
+                black_box(solver.emd(black_box(&a), black_box(&b), &ground).ok());
             }
-            times.push(best);
+            best = best.min(t0.elapsed().as_secs_f64() * 1e6 / reps as f64);
         }
-        times.sort_by(f64::total_cmp);
-        out.push((n as u16, times[times.len() / 2]));
+        times.push(best);
     }
-    Ok(out)
+    times.sort_by(f64::total_cmp);
+    Ok(times[times.len() / 2])
 }
 
 fn emd(a: &EmdArgs) -> Result<u8, Error> {

@@ -202,6 +202,9 @@ pub struct EmdSolver<const N: usize> {
     adj: [Nodes<u16, N>; 2],
     /// Where block pricing resumes.
     next_row: usize,
+    /// The starting basis's remaining demands and closed-column marks (+inf).
+    rem_d: [Q; N],
+    col_mask: [f32; N],
     stats: SolveStats,
 }
 
@@ -242,6 +245,8 @@ impl<const N: usize> EmdSolver<N> {
             cell_flow: Nodes::new(Q::ZERO),
             adj: [Nodes::new(0); 2],
             next_row: 0,
+            rem_d: [Q::ZERO; N],
+            col_mask: [0.0; N],
             stats: SolveStats { pivots: 0 },
         }
     }
@@ -365,15 +370,14 @@ impl<const N: usize> EmdSolver<N> {
     /// Measured against Vogel's approximation (fewer pivots, 47 against 77 at n = 32, but a
     /// costlier start): row-minimum was about 20% faster at every size from 4 to 64.
     fn initial_basis(&mut self, n: usize, m: usize) {
-        let mut rem_d = [Q::ZERO; N];
         for j in 0..m {
-            rem_d[j] = Q {
+            self.rem_d[j] = Q {
                 v: self.demand[j],
                 k: 0,
             };
+            self.col_mask[j] = 0.0;
         }
-        rem_d[m - 1].k = n as i32;
-        let mut col_mask = [0.0f32; N];
+        self.rem_d[m - 1].k = n as i32;
         let mut open_cols = m;
         let mut cells = 0usize;
         for i in 0..n {
@@ -382,7 +386,7 @@ impl<const N: usize> EmdSolver<N> {
                 k: 1,
             };
             loop {
-                let row = self.cost[i][..m].iter().zip(&col_mask[..m]);
+                let row = self.cost[i][..m].iter().zip(&self.col_mask[..m]);
                 let j = argmin(row.map(|(c, k)| c + k));
                 let last_row = i + 1 == n;
                 // Close the column when it runs out first, unless it is the last open one and
@@ -390,17 +394,17 @@ impl<const N: usize> EmdSolver<N> {
                 let close_col = if last_row {
                     open_cols > 1
                 } else {
-                    open_cols > 1 && rem_d[j].lt(rem)
+                    open_cols > 1 && self.rem_d[j].lt(rem)
                 };
-                let x = if close_col { rem_d[j] } else { rem };
+                let x = if close_col { self.rem_d[j] } else { rem };
                 self.cell_row.set(cells, i as u16);
                 self.cell_col.set(cells, j as u16);
                 self.cell_flow.set(cells, x);
                 cells += 1;
                 rem = rem.sub(x);
-                rem_d[j] = rem_d[j].sub(x);
+                self.rem_d[j] = self.rem_d[j].sub(x);
                 if close_col {
-                    col_mask[j] = f32::INFINITY;
+                    self.col_mask[j] = f32::INFINITY;
                     open_cols -= 1;
                 } else {
                     break;
@@ -414,36 +418,39 @@ impl<const N: usize> EmdSolver<N> {
     /// rooted at row 0: parent pointers and per-node flows. A node no cell reaches (possible only
     /// through rounding) is connected by a zero-flow cell, so the basis is always a spanning tree.
     fn hang_tree(&mut self, n: usize, m: usize, cells: usize) {
-        // Adjacency lists by counting sort over both endpoints of every cell.
-        let mut deg = Nodes::<u16, N>::new(0);
+        // Scratch borrowed from arrays `index_tree` rebuilds right after: degrees in `depth`,
+        // adjacency offsets in `first_child`, fill cursors in `next_sib`, seen marks in
+        // `prev_sib`. Only the n + m used entries are touched, so the cost does not grow with N.
+        for id in (0..n).chain(N..N + m) {
+            self.depth.set(id, 0);
+            self.prev_sib.set(id, 0);
+        }
         for e in 0..cells {
             let (r, c) = (
                 self.cell_row.get(e) as usize,
                 N + self.cell_col.get(e) as usize,
             );
-            deg.set(r, deg.get(r) + 1);
-            deg.set(c, deg.get(c) + 1);
+            self.depth.set(r, self.depth.get(r) + 1);
+            self.depth.set(c, self.depth.get(c) + 1);
         }
-        let mut start = Nodes::<u16, N>::new(0);
         let mut acc = 0u16;
         for id in (0..n).chain(N..N + m) {
-            start.set(id, acc);
-            acc += deg.get(id);
+            self.first_child.set(id, acc);
+            self.next_sib.set(id, acc);
+            acc += self.depth.get(id);
         }
         // 2 (n + m - 1) entries: two arrays of 2N.
-        let mut fill = start;
         for e in 0..cells {
             for id in [
                 self.cell_row.get(e) as usize,
                 N + self.cell_col.get(e) as usize,
             ] {
-                let k = fill.get(id) as usize;
+                let k = self.next_sib.get(id) as usize;
                 self.adj[k / (2 * N)].set(k % (2 * N), e as u16);
-                fill.set(id, k as u16 + 1);
+                self.next_sib.set(id, k as u16 + 1);
             }
         }
-        let mut seen = Nodes::<bool, N>::new(false);
-        seen.set(0, true);
+        self.prev_sib.set(0, 1);
         self.parent.set(0, NONE);
         self.flow.set(0, Q::ZERO);
         self.queue.set(0, 0);
@@ -452,8 +459,11 @@ impl<const N: usize> EmdSolver<N> {
         while head < n + m {
             if head == tail {
                 // A disconnected remainder: hang its first node from the root's side.
-                let id = unseen.by_ref().find(|&id| !seen.get(id)).unwrap_or(0);
-                seen.set(id, true);
+                let id = unseen
+                    .by_ref()
+                    .find(|&id| self.prev_sib.get(id) == 0)
+                    .unwrap_or(0);
+                self.prev_sib.set(id, 1);
                 self.parent.set(id, if id < N { N as u16 } else { 0 });
                 self.flow.set(id, Q::ZERO);
                 self.queue.set(tail, id as u16);
@@ -462,16 +472,16 @@ impl<const N: usize> EmdSolver<N> {
             }
             let x = self.queue.get(head) as usize;
             head += 1;
-            let lo = start.get(x) as usize;
-            for k in lo..lo + deg.get(x) as usize {
+            let lo = self.first_child.get(x) as usize;
+            for k in lo..lo + self.depth.get(x) as usize {
                 let e = self.adj[k / (2 * N)].get(k % (2 * N)) as usize;
                 let (r, c) = (
                     self.cell_row.get(e) as usize,
                     N + self.cell_col.get(e) as usize,
                 );
                 let y = if x == r { c } else { r };
-                if !seen.get(y) {
-                    seen.set(y, true);
+                if self.prev_sib.get(y) == 0 {
+                    self.prev_sib.set(y, 1);
                     self.parent.set(y, x as u16);
                     self.flow.set(y, self.cell_flow.get(e));
                     self.queue.set(tail, y as u16);

@@ -305,7 +305,13 @@ impl<const N: usize> EmdSolver<N> {
             self.bx[2][j] = f.p[2];
             self.bx[3][j] = f.t * g.lambda;
         }
-        let width = m.next_multiple_of(8).min(N);
+        // Rows of at least 8 columns are padded to a multiple of 8 for the vector minimum;
+        // shorter ones are scanned as they are.
+        let width = if m >= 8 {
+            m.next_multiple_of(8).min(N)
+        } else {
+            m
+        };
         self.pv[m..width].iter_mut().for_each(|v| *v = 0.0);
         let max_cost = self.fill_costs(a, m, width, g);
         if !max_cost.is_finite() {

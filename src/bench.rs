@@ -289,69 +289,14 @@ fn round3(x: f64) -> f64 {
 /// 0.6 of the template's distance to its nearest other template), three scales; the time of each
 /// `feed` call over all eight clips replayed back to back.
 fn spot(a: &SpotBenchArgs) -> Result<u8, Error> {
-    use crate::compare::{Comparer, MotionFeatures};
-    use crate::formats::{read_path, ReadOptions};
-    use crate::spotting::{new_matcher, Template, TemplateSet};
+    use crate::spotting::{cut_templates, demo_clips, new_matcher, TemplateSet};
     use morphmatch_core::matcher::{Matcher, MatcherConfig};
     use morphmatch_core::motion::Instant as At;
 
-    let dir = crate::tour::demo_dir();
-    let mut paths: Vec<_> = std::fs::read_dir(&dir)
-        .map_err(|e| Error::new(e).context(dir.display().to_string()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "bvh"))
-        .collect();
-    paths.sort();
-    let mut clips = Vec::new();
-    for p in &paths {
-        let mut c = read_path(p, &ReadOptions::default())?;
-        c.unwrap_angles();
-        clips.push(c);
-    }
-    let first = clips
-        .first()
-        .ok_or_else(|| Error::new("no bundled clips"))?;
-    let mut examples = Vec::new();
-    for c in &clips {
-        for part in [1, 2, 3] {
-            let s = c.frame_count().saturating_sub(120) * part / 4;
-            if s + 120 <= c.frame_count() && examples.len() < usize::from(a.templates) {
-                examples.push(c.range(s, s + 120).map_err(Error::new)?);
-            }
-        }
-    }
-    let feats: Vec<MotionFeatures> = examples
-        .iter()
-        .map(|c| MotionFeatures::paper(c).map_err(Error::new))
-        .collect::<Result<_, _>>()?;
-    let weights = vec![1.0f32; first.joint_count()];
-    let mut cmp = Comparer::new();
-    let mut templates = Vec::new();
-    for (k, f) in feats.iter().enumerate() {
-        let mut nearest = f32::INFINITY;
-        for (o, g) in feats.iter().enumerate() {
-            if o != k {
-                nearest = nearest.min(cmp.exact(f, g, &weights)?);
-            }
-        }
-        templates.push(Template {
-            label: format!("t{k}"),
-            threshold: 0.6 * nearest,
-            frames: 120,
-            features: f.joints.clone(),
-            spring: Vec::new(),
-            spring_threshold: 0.0,
-        });
-    }
-    let set = TemplateSet {
-        names: first.joint_names().to_vec(),
-        kinds: first.kinds().to_vec(),
-        weights,
-        lambda: 128.0,
-        epsilon: 10.0,
-        fps: first.fps(),
-        templates,
-    };
+    let named = demo_clips()?;
+    let set = cut_templates(&named, 3, usize::from(a.templates), 0.6)?;
+    let clips: Vec<_> = named.into_iter().map(|(_, c)| c).collect();
+    let first = &clips[0];
     let cfg = MatcherConfig {
         hop: a.hop,
         ..MatcherConfig::default()

@@ -295,3 +295,102 @@ pub fn replay<T: Templates>(
     }
     Ok(out)
 }
+
+/// The bundled clips (`data/cmu-demo`, see [`crate::tour::demo_dir`]) with their names, in name
+/// order, angles unwrapped.
+///
+/// # Errors
+/// A missing folder or a clip that does not read.
+pub fn demo_clips() -> Result<Vec<(String, Clip)>, crate::cli::Error> {
+    let dir = crate::tour::demo_dir();
+    let mut paths: Vec<_> = std::fs::read_dir(&dir)
+        .map_err(|e| crate::cli::Error::new(e).context(dir.display().to_string()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "bvh"))
+        .collect();
+    paths.sort();
+    let mut out = Vec::new();
+    for p in &paths {
+        let mut c = crate::formats::read_path(p, &crate::formats::ReadOptions::default())?;
+        c.unwrap_angles();
+        out.push((
+            p.file_stem()
+                .unwrap_or_default()
+                .to_string_lossy()
+                .into_owned(),
+            c,
+        ));
+    }
+    if out.is_empty() {
+        return Err(crate::cli::Error::new(format!(
+            "no BVH clips in {}",
+            dir.display()
+        )));
+    }
+    Ok(out)
+}
+
+/// Templates cut from clips for tests and benchmarks: `per_clip` one-second (120-frame) cuts
+/// spread evenly over each clip, `max` in all, labelled `<clip>:<k>`; features at the paper's
+/// settings (epsilon 10, lambda 128, uniform weights); each threshold `factor` times the
+/// template's distance to its nearest other template.
+///
+/// # Errors
+/// Clips shorter than a cut, or the core's error.
+pub fn cut_templates(
+    clips: &[(String, Clip)],
+    per_clip: usize,
+    max: usize,
+    factor: f32,
+) -> Result<TemplateSet, crate::cli::Error> {
+    use crate::cli::Error;
+    use crate::compare::{Comparer, MotionFeatures};
+    const CUT: usize = 120;
+    let (_, first) = clips
+        .first()
+        .ok_or_else(|| Error::new("no clips to cut templates from"))?;
+    let mut examples = Vec::new();
+    for (name, c) in clips {
+        for part in 1..=per_clip {
+            let s = c.frame_count().saturating_sub(CUT) * part / (per_clip + 1);
+            if s + CUT <= c.frame_count() && examples.len() < max {
+                examples.push((
+                    format!("{name}:{part}"),
+                    c.range(s, s + CUT).map_err(Error::new)?,
+                ));
+            }
+        }
+    }
+    let feats: Vec<MotionFeatures> = examples
+        .iter()
+        .map(|(_, c)| MotionFeatures::paper(c).map_err(Error::new))
+        .collect::<Result<_, _>>()?;
+    let weights = vec![1.0f32; first.joint_count()];
+    let mut cmp = Comparer::new();
+    let mut templates = Vec::new();
+    for (k, f) in feats.iter().enumerate() {
+        let mut nearest = f32::INFINITY;
+        for (o, g) in feats.iter().enumerate() {
+            if o != k {
+                nearest = nearest.min(cmp.exact(f, g, &weights)?);
+            }
+        }
+        templates.push(Template {
+            label: examples[k].0.clone(),
+            threshold: factor * nearest,
+            frames: CUT as u32,
+            features: f.joints.clone(),
+            spring: Vec::new(),
+            spring_threshold: 0.0,
+        });
+    }
+    Ok(TemplateSet {
+        names: first.joint_names().to_vec(),
+        kinds: first.kinds().to_vec(),
+        weights,
+        lambda: 128.0,
+        epsilon: 10.0,
+        fps: first.fps(),
+        templates,
+    })
+}

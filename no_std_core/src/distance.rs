@@ -89,12 +89,17 @@ fn sincos_deg(x: f32) -> (f32, f32) {
     }
     let h = d * (core::f32::consts::PI / 360.0);
     let h2 = h * h;
+    // Horner's rule on Taylor coefficients, multiplications only (f32 division is slow and
+    // is not turned into a multiplication without fast-math).
     let s = h
         * (1.0
-            - h2 / 6.0
-                * (1.0 - h2 / 20.0 * (1.0 - h2 / 42.0 * (1.0 - h2 / 72.0 * (1.0 - h2 / 110.0)))));
+            + h2 * (-1.0 / 6.0
+                + h2 * (1.0 / 120.0
+                    + h2 * (-1.0 / 5040.0 + h2 * (1.0 / 362_880.0 - h2 * (1.0 / 39_916_800.0))))));
     let c = 1.0
-        - h2 / 2.0 * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0 * (1.0 - h2 / 56.0 * (1.0 - h2 / 90.0))));
+        + h2 * (-0.5
+            + h2 * (1.0 / 24.0
+                + h2 * (-1.0 / 720.0 + h2 * (1.0 / 40_320.0 - h2 * (1.0 / 3_628_800.0)))));
     (2.0 * s * c, 1.0 - 2.0 * s * s)
 }
 

@@ -17,11 +17,13 @@
 //! network simplex because the dense tableau needs no arc lists:
 //!
 //! - the starting basis is the row-minimum rule (each row in turn ships to its cheapest open
-//!   column), O((n + m) m);
-//! - pricing is Dantzig's rule over the whole n × m tableau of reduced costs `c_ij - u_i - v_j`;
-//! - the basis is a spanning tree stored as parent pointers; each pivot walks the cycle of the
-//!   entering cell, re-hangs the cut subtree, and recomputes the potentials from the tree
-//!   (O(n + m)), so rounding does not accumulate across pivots;
+//!   column), O((n + m) m); measured faster overall than Vogel's approximation, whose better
+//!   start costs more than the pivots it saves;
+//! - pricing is by blocks of rows (about 8 sqrt(n m) cells, round-robin): the most negative
+//!   reduced cost `c_ij - u_i - v_j` of the block enters, the row minima computed in eight lanes;
+//! - the basis is a spanning tree stored as parent pointers and child lists; each pivot walks the
+//!   cycle of the entering cell, re-hangs the cut subtree, and refreshes the potentials of that
+//!   subtree from its parents (in f64, so a chain of up to n + m costs adds no visible rounding);
 //! - **no cycling**: supplies are perturbed as in Orden's method (`a_i + ε`, last demand
 //!   `b_m + n ε`), carried exactly as an integer count of ε beside each flow; every basic flow of
 //!   the perturbed problem is positive, so every pivot strictly decreases the perturbed cost and
@@ -29,13 +31,16 @@
 //!   therefore need no special case. A pivot cap, far above what is ever needed, turns a numerical
 //!   failure into [`EmdError::IterationLimit`] instead of a loop.
 //!
-//! One point against many is solved in closed form.
+//! One point against many, and two against two, are solved in closed form.
 //!
 //! # Memory, cost, panics
 //!
-//! [`EmdSolver<N>`] holds an N × N cost matrix and O(N) tree arrays: `4 N² + 64 N` bytes or so
-//! (16 KiB at N = 64, 64 KiB at N = 128); no allocation. Each pivot costs O(n m); the number of
-//! pivots is measured by `morphmatch bench emd`. Nothing panics: every input is validated.
+//! [`EmdSolver<N>`] holds an N × N cost matrix and O(N) tree arrays: `4 N² + 128 N` bytes or so
+//! (8,336 bytes at N = 32, 24,848 at 64, 82,448 at 128); no allocation, and the work of a call depends on n and m,
+//! not on N. A pivot costs O(block + n + m); the number of pivots (about 2.4 n at n = m = 32 on
+//! random problems) and the time per call are measured by `morphmatch bench emd`. Nothing
+//! panics: every input is validated, and a tree walk that meets an inconsistency returns
+//! [`EmdError::Numerical`].
 
 // Index loops over parallel per-row and per-column arrays read more plainly than zipped iterators.
 #![allow(clippy::needless_range_loop)]

@@ -44,6 +44,8 @@ pub enum Command {
     Search(crate::commands::search::SearchArgs),
     /// Spot gestures in a recording with a template pack: events as they would fire live.
     Spot(crate::commands::spot::SpotArgs),
+    /// Watch a live stream (stdin or a file) for gestures: one JSON line per event, as it fires.
+    Watch(crate::commands::watch::WatchArgs),
     /// Score spotting against truth action points: precision, recall, F1, latency.
     EvalSpot(crate::commands::eval_spot::EvalSpotArgs),
     /// The paper's experiments on a manifest: similarity matrices, precision-recall, timings.
@@ -80,6 +82,7 @@ pub fn run(cli: Cli) -> Result<u8, Error> {
         Some(Command::Convert(a)) => crate::commands::convert::run(&a),
         Some(Command::Search(a)) => crate::commands::search::run(&a),
         Some(Command::Spot(a)) => crate::commands::spot::run(&a),
+        Some(Command::Watch(a)) => crate::commands::watch::run(&a),
         Some(Command::EvalSpot(a)) => crate::commands::eval_spot::run(&a),
         Some(Command::Eval(a)) => crate::commands::eval::run(&a),
         Some(Command::Classify(a)) => crate::commands::classify::run(&a),

@@ -21,6 +21,7 @@ pub mod formats;
 pub mod manifest;
 pub mod metric;
 pub mod motion;
+pub mod pipeline;
 pub mod plot;
 pub mod retrieval;
 pub mod spot_eval;

@@ -10,6 +10,7 @@ pub mod info;
 pub mod search;
 pub mod spot;
 pub mod templates;
+pub mod watch;
 
 use std::path::{Path, PathBuf};
 

@@ -8,3 +8,4 @@ mod retrieval;
 mod spot_eval;
 mod spotting;
 mod templates;
+mod watch;

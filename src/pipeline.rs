@@ -56,6 +56,9 @@ pub struct Source {
     /// Live: a full frame channel drops the oldest frames and bad lines are skipped (stdin).
     /// Otherwise a full channel blocks the reader and a bad line is an error (files).
     pub live: bool,
+    /// Make every linear joint's position relative to this joint's, frame by frame, as
+    /// `Clip::relative_to` does for files (Kinect streams against packs built that way).
+    pub relative_to: Option<String>,
 }
 
 impl Source {
@@ -65,6 +68,7 @@ impl Source {
             path: path.into(),
             opts,
             live: false,
+            relative_to: None,
         }
     }
 
@@ -74,7 +78,14 @@ impl Source {
             path: PathBuf::from("-"),
             opts,
             live: true,
+            relative_to: None,
         }
+    }
+
+    /// This source with positions made relative to joint `name` (see [`Source::relative_to`]).
+    pub fn with_relative_to(mut self, name: Option<String>) -> Self {
+        self.relative_to = name;
+        self
     }
 
     /// `-` is [`Source::stdin`], anything else [`Source::file`].
@@ -445,6 +456,17 @@ impl Reader {
                 return Ok(());
             }
         };
+        let reference = match &self.source.relative_to {
+            None => None,
+            Some(r) => match header.joints.iter().position(|j| j == r) {
+                Some(i) => Some(i),
+                None => {
+                    let e = Error::new(format!("no joint named {r:?} for --relative-to"));
+                    let _ = header_tx.send(Err(e.context(name)));
+                    return Ok(());
+                }
+            },
+        };
         // Without a time column, frames are at the stream's rate (the pack's, unless stated).
         let fps = if header.fps_assumed && self.source.opts.fps.is_none() {
             self.fps
@@ -481,7 +503,17 @@ impl Reader {
             index += 1;
             let msg = Msg {
                 time: Instant::from_micros((t * 1e6).round() as i64),
-                joints: map.iter().map(|&i| frame.joints[i]).collect(),
+                joints: map
+                    .iter()
+                    .zip(&self.kinds)
+                    .map(|(&i, kind)| match reference {
+                        Some(r) if *kind == JointKind::Linear => {
+                            let (p, q) = (frame.joints[i], frame.joints[r]);
+                            [p[0] - q[0], p[1] - q[1], p[2] - q[2]]
+                        }
+                        _ => frame.joints[i],
+                    })
+                    .collect(),
                 read_at,
             };
             if !self.send(msg) {

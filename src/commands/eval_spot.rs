@@ -19,7 +19,6 @@ use super::spot::{
 };
 use super::ReadArgs;
 use crate::cli::{Error, EXIT_OK};
-use crate::formats::Layout;
 use crate::spot_eval::{quantile, read_truth, score, Detection, SpotScore};
 use crate::spotting::{new_matcher, replay, SpotEvent, WithThresholds};
 
@@ -68,17 +67,6 @@ pub struct EvalSpotArgs {
     /// another joint or `none`, as `templates build`).
     #[command(flatten)]
     pub read: ReadArgs,
-}
-
-/// The reading flags with the Kinect default of `templates build`.
-pub fn kinect_default(r: &ReadArgs) -> ReadArgs {
-    let mut r = r.clone();
-    match r.relative_to.as_deref() {
-        Some("none") => r.relative_to = None,
-        None if r.layout == Layout::Kinect20 => r.relative_to = Some("HipCenter".into()),
-        _ => {}
-    }
-    r
 }
 
 /// One stream: a path, an optional sequence, its name in the truth file.
@@ -200,7 +188,7 @@ pub fn run(a: &EvalSpotArgs) -> Result<u8, Error> {
     let names = pack_joint_names(&pack);
     let fps = f64::from(pack.fps());
     let truth = read_truth(&a.truth)?;
-    let read = kinect_default(&a.read);
+    let read = a.read.with_kinect_default();
     let cfg = matcher_config(&a.matching, fps)?;
     let spring = cfg.metric == morphmatch_core::matcher::Metric::Spring;
     let base = WithThresholds::scaled(&pack, a.matching.threshold_scale);

@@ -87,6 +87,20 @@ fn positive_f64(s: &str) -> Result<f64, String> {
 }
 
 impl ReadArgs {
+    /// These flags with the spotting commands' Kinect default: with `--layout kinect20`,
+    /// positions are made relative to HipCenter unless `--relative-to` names another joint, or
+    /// `none` for raw positions. `templates build`, `spot`, `eval-spot` and `watch` share it, so a
+    /// pack and the streams matched against it are prepared alike.
+    pub fn with_kinect_default(&self) -> ReadArgs {
+        let mut r = self.clone();
+        match r.relative_to.as_deref() {
+            Some("none") => r.relative_to = None,
+            None if r.layout == Layout::Kinect20 => r.relative_to = Some("HipCenter".into()),
+            _ => {}
+        }
+        r
+    }
+
     /// The reader options these flags ask for.
     pub fn options(&self) -> ReadOptions {
         ReadOptions {

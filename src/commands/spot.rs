@@ -229,7 +229,7 @@ pub fn run(a: &SpotArgs) -> Result<u8, Error> {
     let bytes = read_pack_bytes(&a.templates)?;
     let pack = parse_pack(&bytes, &a.templates)?;
     let names = pack_joint_names(&pack);
-    let clip = super::eval_spot::kinect_default(&a.read).read(&a.file)?;
+    let clip = a.read.with_kinect_default().read(&a.file)?;
     let file = a.file.display().to_string();
     let clip = conform(&clip, &pack, &names, f64::from(pack.fps()))
         .map_err(|e| e.context(file.clone()))?;

@@ -15,7 +15,6 @@ use morphmatch_core::Feature;
 
 use super::ReadArgs;
 use crate::cli::{Error, EXIT_OK};
-use crate::formats::Layout;
 use crate::manifest;
 use crate::templates::{
     build, cut_around, kind_name, label_runs, read_truth, Built, Calibration, Example, Settings,
@@ -196,17 +195,6 @@ pub fn run(c: &TemplatesCommand) -> Result<u8, Error> {
     }
 }
 
-/// The reading flags with the Kinect default: positions relative to HipCenter.
-fn effective_read(r: &ReadArgs) -> ReadArgs {
-    let mut r = r.clone();
-    match r.relative_to.as_deref() {
-        Some("none") => r.relative_to = None,
-        None if r.layout == Layout::Kinect20 => r.relative_to = Some("HipCenter".into()),
-        _ => {}
-    }
-    r
-}
-
 fn file_name(p: &Path) -> String {
     p.file_name().map_or_else(
         || p.display().to_string(),
@@ -216,7 +204,7 @@ fn file_name(p: &Path) -> String {
 
 /// The examples of `templates build`, from a manifest or from truth points.
 pub fn examples(a: &BuildArgs) -> Result<Vec<Example>, Error> {
-    let read = effective_read(&a.read);
+    let read = a.read.with_kinect_default();
     let mut out = Vec::new();
     if let Some(m) = &a.manifest {
         if !a.files.is_empty() {

@@ -83,10 +83,10 @@ fn spawn(argv: &[String], e: &SpotEvent) -> Result<Child, Error> {
 pub fn run(a: &WatchArgs) -> Result<u8, Error> {
     let bytes = read_pack_bytes(&a.templates)?;
     crate::commands::spot::parse_pack(&bytes, &a.templates)?;
-    let read = &a.read;
-    if read.start.is_some() || read.end.is_some() || read.relative_to.is_some() {
+    let read = &a.read.with_kinect_default();
+    if read.start.is_some() || read.end.is_some() {
         return Err(Error::new(
-            "watch: --start, --end and --relative-to are not supported on a stream yet",
+            "watch: --start and --end are not supported on a stream yet",
         ));
     }
     let probe = Watcher::new(bytes.clone(), WatchConfig::default())
@@ -98,7 +98,8 @@ pub fn run(a: &WatchArgs) -> Result<u8, Error> {
         ..WatchConfig::default()
     };
     let watcher = Watcher::new(bytes, cfg)?;
-    let source = Source::from_arg(&a.input, read.options());
+    let source =
+        Source::from_arg(&a.input, read.options()).with_relative_to(read.relative_to.clone());
     let mut children: Vec<Child> = Vec::new();
     let out = io::stdout();
     let res = watcher

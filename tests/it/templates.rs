@@ -12,10 +12,6 @@ fn shared(rel: &str) -> PathBuf {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data")).join(rel)
 }
 
-fn demo(rel: &str) -> PathBuf {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/cmu-demo")).join(rel)
-}
-
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("mm-templates-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -39,19 +35,7 @@ fn json(out: &Output) -> serde_json::Value {
 /// A manifest of two walks, two runs and two jumps of the bundled clips.
 fn demo_manifest() -> PathBuf {
     let m = tmp("demo.csv");
-    let rows = [
-        ("07_01.bvh", 0, 150, "walk"),
-        ("08_01.bvh", 0, 150, "walk"),
-        ("09_01.bvh", 0, 140, "run"),
-        ("09_02.bvh", 0, 130, "run"),
-        ("02_04.bvh", 0, 240, "jump"),
-        ("02_04.bvh", 240, 480, "jump"),
-    ];
-    let mut text = String::from("file,start_frame,end_frame,label\n");
-    for (f, s, e, l) in rows {
-        text.push_str(&format!("{},{s},{e},{l}\n", demo(f).display()));
-    }
-    std::fs::write(&m, text).unwrap();
+    crate::fixtures::write_demo_manifest(&m);
     m
 }
 

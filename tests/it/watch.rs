@@ -5,12 +5,10 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
+use crate::fixtures::demo;
+
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_morphmatch"))
-}
-
-fn demo(rel: &str) -> PathBuf {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/cmu-demo")).join(rel)
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -22,19 +20,7 @@ fn tmp(name: &str) -> PathBuf {
 /// A pack of walks, runs and jumps of the bundled clips.
 fn pack(name: &str) -> PathBuf {
     let m = tmp(&format!("{name}.csv"));
-    let rows = [
-        ("07_01.bvh", 0, 150, "walk"),
-        ("08_01.bvh", 0, 150, "walk"),
-        ("09_01.bvh", 0, 140, "run"),
-        ("09_02.bvh", 0, 130, "run"),
-        ("02_04.bvh", 0, 240, "jump"),
-        ("02_04.bvh", 240, 480, "jump"),
-    ];
-    let mut text = String::from("file,start_frame,end_frame,label\n");
-    for (f, s, e, l) in rows {
-        text.push_str(&format!("{},{s},{e},{l}\n", demo(f).display()));
-    }
-    std::fs::write(&m, text).unwrap();
+    crate::fixtures::write_demo_manifest(&m);
     let p = tmp(&format!("{name}.mmpk"));
     let out = bin()
         .args(["templates", "build", "--manifest"])

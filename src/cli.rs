@@ -55,6 +55,8 @@ pub enum Command {
     /// Template packs: build one from labelled examples, show one.
     #[command(subcommand)]
     Templates(crate::commands::templates::TemplatesCommand),
+    /// Prepare the Cortex-M firmware example's inputs: pack, frames and the expected events.
+    Embed(crate::commands::embed::EmbedArgs),
 }
 
 /// Parse the process's arguments, run, and map the outcome to an exit code.
@@ -87,6 +89,7 @@ pub fn run(cli: Cli) -> Result<u8, Error> {
         Some(Command::Eval(a)) => crate::commands::eval::run(&a),
         Some(Command::Classify(a)) => crate::commands::classify::run(&a),
         Some(Command::Templates(c)) => crate::commands::templates::run(&c),
+        Some(Command::Embed(a)) => crate::commands::embed::run(&a),
     }
 }
 

@@ -284,6 +284,30 @@ impl Clip {
         Ok(())
     }
 
+    /// The joints named `names`, in that order, as a new clip (frames, times and translation
+    /// tracks are kept).
+    ///
+    /// # Errors
+    /// [`ClipError::NoJoint`] for a name the clip lacks; [`ClipError::BadTarget`] for no name.
+    pub fn select_joints(&self, names: &[String]) -> Result<Clip, ClipError> {
+        if names.is_empty() {
+            return Err(ClipError::BadTarget("no joint to keep".into()));
+        }
+        let idx = names
+            .iter()
+            .map(|n| {
+                self.joint_index(n)
+                    .ok_or_else(|| ClipError::NoJoint(n.clone()))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut c = self.clone();
+        c.names = idx.iter().map(|&j| self.names[j].clone()).collect();
+        c.kinds = idx.iter().map(|&j| self.kinds[j]).collect();
+        c.channels = idx.iter().map(|&j| self.channels[j].clone()).collect();
+        c.series = idx.iter().map(|&j| self.series[j].clone()).collect();
+        Ok(c)
+    }
+
     /// Frames `[start, end)` as a new clip.
     ///
     /// # Errors

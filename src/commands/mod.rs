@@ -3,6 +3,7 @@
 
 pub mod classify;
 pub mod convert;
+pub mod embed;
 pub mod eval;
 pub mod eval_spot;
 pub mod features;
@@ -63,6 +64,13 @@ pub struct ReadArgs {
     /// Only linear (position) joints change; the reference joint becomes zero.
     #[arg(long, value_name = "JOINT")]
     pub relative_to: Option<String>,
+
+    /// Keep only these joints, in this order, comma-separated (after --relative-to).
+    ///
+    /// For small configurations, e.g. 6 of a CMU skeleton's 31 joints for a microcontroller.
+    /// Matching against a pack (spot, watch) picks the pack's joints by name in any case.
+    #[arg(long, value_name = "NAMES", value_delimiter = ',')]
+    pub joints: Option<Vec<String>>,
 
     /// Keep translation channels (the root's position) as extra linear joints `<joint>.t`.
     ///
@@ -132,8 +140,21 @@ impl ReadArgs {
         }
         if let Some(j) = &self.relative_to {
             clip.relative_to(j)
-                .map_err(|e| Error::new(e).context(name))?;
+                .map_err(|e| Error::new(e).context(name.clone()))?;
         }
-        Ok(clip)
+        self.select(clip, &name)
+    }
+
+    /// `clip` with only the joints of `--joints` (all without it).
+    ///
+    /// # Errors
+    /// A joint the clip lacks, with `name` as context.
+    pub fn select(&self, clip: Clip, name: &str) -> Result<Clip, Error> {
+        match &self.joints {
+            Some(j) => clip
+                .select_joints(j)
+                .map_err(|e| Error::new(e).context(name.to_string())),
+            None => Ok(clip),
+        }
     }
 }

@@ -227,6 +227,7 @@ pub fn examples(a: &BuildArgs) -> Result<Vec<Example>, Error> {
                 clip.relative_to(j)
                     .map_err(|e| Error::new(e).context(name.clone()))?;
             }
+            let clip = read.select(clip, &name)?;
             out.push(Example {
                 label: lc.entry.label,
                 name,

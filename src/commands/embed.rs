@@ -185,22 +185,26 @@ pub fn run(a: &EmbedArgs) -> Result<u8, Error> {
     write(&a.out.join("expected.jsonl"), &jsonl)?;
     let frames: usize = recordings.iter().map(|r| r.frames.len()).sum();
     let events: usize = recordings.iter().map(|r| r.events.len()).sum();
-    println!(
+    let per_file: Vec<String> = recordings
+        .iter()
+        .map(|r| format!("{} {}", r.name, r.events.len()))
+        .collect();
+    let mut w = std::io::stdout().lock();
+    writeln!(
+        w,
         "{}: {} recordings, {frames} frames, {events} events ({}); pack {} bytes, {} joints, {} templates",
         a.out.display(),
         recordings.len(),
-        recordings
-            .iter()
-            .map(|r| format!("{} {}", r.name, r.events.len()))
-            .collect::<Vec<_>>()
-            .join(", "),
+        per_file.join(", "),
         bytes.len(),
         pack.joints(),
         pack.templates()
-    );
-    println!(
-        "the firmware's matcher on the host gives the same events (largest relative distance difference {worst:e})"
-    );
+    )?;
+    writeln!(
+        w,
+        "the firmware's matcher on the host gives the same events (largest relative difference {worst:e})"
+    )?;
+    w.flush()?;
     Ok(EXIT_OK)
 }
 

@@ -28,7 +28,8 @@ use cortex_m::peripheral::SYST;
 use cortex_m_rt::{entry, exception, ExceptionFrame};
 use cortex_m_semihosting::{debug, hprintln};
 use morphmatch_core::error::StreamError;
-use morphmatch_core::matcher::{Event, Matcher};
+use morphmatch_core::matcher::{Event, Matcher, MatcherConfig};
+use morphmatch_core::motion::{Instant, Sample};
 use morphmatch_core::pack::Pack;
 
 use inputs::{Expected, ExpectedEvents, Stream};
@@ -136,7 +137,11 @@ fn run() -> Result<bool, ()> {
         ..Check::default()
     };
     let mut frame = [[0.0f32; 3]; JOINTS];
+    let mut released = [None; TEMPLATES];
     let joints = stream.joints;
+    let hop = u64::from(stream.config.hop.max(1));
+    let (mut windows, mut abandoned) = (0u64, 0u64);
+    let (mut build_stack, mut frames_stack) = (0usize, 0usize);
     for _ in 0..stream.recordings {
         let rec = match stream.next_recording() {
             Ok(Some(r)) => r,
@@ -153,27 +158,34 @@ fn run() -> Result<bool, ()> {
             rec.frames,
             want
         );
-        let mut m = match FwMatcher::new(&pack, stream.config) {
+        paint_stack();
+        // Borrowed where `build` wrote it, not moved out of the result: one copy on the stack.
+        let mut built = build(&pack, stream.config);
+        let m = match &mut built {
             Ok(m) => m,
             Err(e) => fail!("matcher: {}", e),
         };
+        build_stack = build_stack.max(stack_high_water());
+        paint_stack();
         check.start(want);
         for i in 0..rec.frames {
             let time = match rec.frame(i, &mut frame) {
                 Ok(t) => t,
                 Err(e) => fail!("{}: frame {}: {}", rec.name, i, e),
             };
+            // The matcher evaluates the templates on every hop-th frame it takes in.
+            let evaluates = m.stats().frames % hop == 0;
             let t0 = SYST::get_current();
-            let fed = m.feed(time, &frame[..joints]);
+            let fed = feed(m, time, &frame[..joints], &mut released);
             let t1 = SYST::get_current();
             let Some(slot) = costs.get_mut(logged) else {
                 fail!("more than {} frames", MAX_FRAMES);
             };
-            *slot = t0.wrapping_sub(t1) & SYST_MASK;
+            *slot = (t0.wrapping_sub(t1) & SYST_MASK) | if evaluates { EVALUATES } else { 0 };
             logged += 1;
             match fed {
-                Ok(events) => {
-                    for e in &events {
+                Ok(n) => {
+                    for e in released[..n].iter().flatten() {
                         check.event(e, &mut expected)?;
                     }
                 }
@@ -183,26 +195,30 @@ fn run() -> Result<bool, ()> {
             }
         }
         loop {
-            let rest = m.flush();
-            if rest.is_empty() {
+            let n = flush(m, &mut released);
+            if n == 0 {
                 break;
             }
-            for e in &rest {
+            for e in released[..n].iter().flatten() {
                 check.event(e, &mut expected)?;
             }
         }
+        frames_stack = frames_stack.max(stack_high_water());
+        windows += m.stats().windows;
+        abandoned += m.stats().abandoned;
         check.finish(&mut expected)?;
     }
     if !expected.is_done() {
         fail!("expected.bin has bytes left over");
     }
 
+    // Sorted, the other frames come first (no flag bit), then the evaluation frames.
     let costs = &mut costs[..logged];
     costs.sort_unstable();
-    let median = costs.get(costs.len() / 2).copied().unwrap_or(0);
-    let p90 = costs.get(costs.len() * 9 / 10).copied().unwrap_or(0);
-    let max = costs.last().copied().unwrap_or(0);
-    let total: u64 = costs.iter().map(|&t| to_instructions(t)).sum();
+    let split = costs.partition_point(|&c| c & EVALUATES == 0);
+    let (other, eval) = costs.split_at(split);
+    let ins = |c: u32| to_instructions(c & SYST_MASK);
+    let total: u64 = costs.iter().map(|&c| ins(c)).sum();
     hprintln!(
         "events: {} matched, {} mismatched, {} expected; distances bit-identical to the host's: {}",
         check.matched,
@@ -211,22 +227,108 @@ fn run() -> Result<bool, ()> {
         if check.bit_identical { "yes" } else { "no" }
     );
     hprintln!(
-        "instructions per frame over {} frames: median {}, p90 {}, max {}, mean {}",
+        "instructions per frame over {} frames (hop {}): median {}, p90 {}, max {}, mean {}",
         logged,
-        to_instructions(median),
-        to_instructions(p90),
-        to_instructions(max),
+        hop,
+        ins(nth_of_two(other, eval, logged / 2)),
+        ins(nth_of_two(other, eval, logged * 9 / 10)),
+        ins(other.last().copied().unwrap_or(0)).max(ins(eval.last().copied().unwrap_or(0))),
         total / logged.max(1) as u64
+    );
+    for (what, part) in [("evaluation frames", eval), ("other frames", other)] {
+        hprintln!(
+            "  {} ({}): median {}, p90 {}, max {}",
+            what,
+            part.len(),
+            ins(part.get(part.len() / 2).copied().unwrap_or(0)),
+            ins(part.get(part.len() * 9 / 10).copied().unwrap_or(0)),
+            ins(part.last().copied().unwrap_or(0))
+        );
+    }
+    hprintln!(
+        "matcher: {} template windows evaluated, {} skipped by the centroid bounds or abandoned",
+        windows,
+        abandoned
     );
     let (ram, stack_used, stack_size) = memory();
     hprintln!(
-        "static RAM (data + bss) {} bytes, of which {} the cost log; stack high-water {} of {} bytes",
+        "static RAM (data + bss) {} bytes, of which {} the cost log (measurement only)",
         ram,
-        core::mem::size_of::<[u32; MAX_FRAMES]>(),
-        stack_used,
-        stack_size
+        core::mem::size_of::<[u32; MAX_FRAMES]>()
+    );
+    hprintln!(
+        "stack high-water {} bytes of {} (building the matcher {}, feeding frames {}; the matcher's {} bytes live on the stack)",
+        stack_used.max(build_stack).max(frames_stack),
+        stack_size,
+        build_stack,
+        frames_stack,
+        core::mem::size_of::<FwMatcher<'_>>()
     );
     Ok(check.mismatched == 0 && check.matched == check.expected_total)
+}
+
+/// A matcher over `pack`. Not inlined, as a firmware would build it once at start-up: the
+/// temporaries of the construction leave the stack when it returns.
+#[inline(never)]
+fn build<'t>(
+    pack: &'t Pack<'t, TEMPLATES>,
+    cfg: MatcherConfig,
+) -> Result<FwMatcher<'t>, StreamError> {
+    FwMatcher::new(pack, cfg)
+}
+
+/// Feed one frame; the events it released go to `out`, their count is returned. Not inlined,
+/// so that the stack it needs is measured as a firmware's frame handler would need it.
+#[inline(never)]
+fn feed<'t>(
+    m: &mut FwMatcher<'t>,
+    time: Instant,
+    joints: &[Sample],
+    out: &mut [Option<Event<'t>>; TEMPLATES],
+) -> Result<usize, StreamError> {
+    let events = m.feed(time, joints)?;
+    for (o, e) in out.iter_mut().zip(&events) {
+        *o = Some(*e);
+    }
+    Ok(events.len())
+}
+
+/// End of a recording: the events still pending, as [`feed`] gives them.
+#[inline(never)]
+fn flush<'t>(m: &mut FwMatcher<'t>, out: &mut [Option<Event<'t>>; TEMPLATES]) -> usize {
+    let events = m.flush();
+    for (o, e) in out.iter_mut().zip(&events) {
+        *o = Some(*e);
+    }
+    events.len()
+}
+
+/// Flag bit of a logged cost: the frame evaluated the templates (ticks fit in 24 bits).
+const EVALUATES: u32 = 1 << 31;
+
+/// The `n`-th smallest (0-based) of two sorted slices together.
+fn nth_of_two(a: &[u32], b: &[u32], n: usize) -> u32 {
+    let mask = |c: u32| c & SYST_MASK;
+    let (mut i, mut j) = (0, 0);
+    loop {
+        let x = a.get(i).map(|&c| mask(c));
+        let y = b.get(j).map(|&c| mask(c));
+        let take_a = match (x, y) {
+            (Some(x), Some(y)) => x <= y,
+            (Some(_), None) => true,
+            (None, Some(_)) => false,
+            (None, None) => return 0,
+        };
+        let v = if take_a { x } else { y };
+        if i + j == n {
+            return v.unwrap_or(0);
+        }
+        if take_a {
+            i += 1;
+        } else {
+            j += 1;
+        }
+    }
 }
 
 /// The events of the current recording against `expected.bin`'s.
@@ -348,26 +450,58 @@ fn calibrate() -> (u64, u64) {
     )
 }
 
-/// Static RAM (data + bss), the stack's high-water mark and its size, in bytes.
+extern "C" {
+    static __sdata: u32;
+    static __ebss: u32;
+    static _stack_start: u32;
+    static _stack_end: u32;
+}
+
+/// The value cortex-m-rt's `paint-stack` fills the stack with at reset.
+const PAINT: u32 = 0xCCCC_CCCC;
+
+/// The stack's bounds: its lowest address (`_stack_end`, above .bss) and its top.
+fn stack_bounds() -> (usize, usize) {
+    // Only the addresses of symbols cortex-m-rt's link.x defines are taken.
+    (
+        core::ptr::addr_of!(_stack_end) as usize,
+        core::ptr::addr_of!(_stack_start) as usize,
+    )
+}
+
+/// Static RAM (data + bss), the stack's high-water mark since reset and its size, in bytes.
 fn memory() -> (usize, usize, usize) {
-    extern "C" {
-        static __sdata: u32;
-        static __ebss: u32;
-        static _stack_start: u32;
-        static _stack_end: u32;
+    let (data, bss_end) = (
+        core::ptr::addr_of!(__sdata) as usize,
+        core::ptr::addr_of!(__ebss) as usize,
+    );
+    let (bottom, top) = stack_bounds();
+    (bss_end - data, stack_high_water(), top - bottom)
+}
+
+/// Bytes from the stack's top down to the lowest word that no longer holds [`PAINT`].
+fn stack_high_water() -> usize {
+    let (bottom, top) = stack_bounds();
+    let mut p = bottom;
+    // SAFETY: aligned words of RAM between the stack's bounds.
+    while p < top && unsafe { core::ptr::read_volatile(p as *const u32) } == PAINT {
+        p += 4;
     }
-    // SAFETY: only the symbols' addresses are taken (cortex-m-rt's link.x defines them); the
-    // words between `_stack_end` and `_stack_start` are RAM, painted at reset, read one by one.
-    unsafe {
-        let data = core::ptr::addr_of!(__sdata) as usize;
-        let bss_end = core::ptr::addr_of!(__ebss) as usize;
-        let top = core::ptr::addr_of!(_stack_start) as usize;
-        let bottom = core::ptr::addr_of!(_stack_end) as usize;
-        let mut p = bottom;
-        while p < top && core::ptr::read_volatile(p as *const u32) == 0xCCCC_CCCC {
-            p += 4;
-        }
-        (bss_end - data, top - p, top - bottom)
+    top - p
+}
+
+/// Paint the free stack below the current stack pointer again, so that the next
+/// [`stack_high_water`] measures what ran since.
+fn paint_stack() {
+    let (bottom, _) = stack_bounds();
+    // 64 bytes of margin below the pointer read here, for this function's own frame.
+    let sp = cortex_m::register::msp::read() as usize - 64;
+    let mut p = bottom;
+    while p < sp {
+        // SAFETY: aligned words of RAM below the stack pointer, which nothing uses: no
+        // interrupt is enabled.
+        unsafe { core::ptr::write_volatile(p as *mut u32, PAINT) };
+        p += 4;
     }
 }
 

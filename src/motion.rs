@@ -553,6 +553,24 @@ mod tests {
     }
 
     #[test]
+    fn select_joints_keeps_the_named_in_order() {
+        let names = vec!["a".to_string(), "b".to_string(), "c".to_string()];
+        let kinds = vec![JointKind::Angle, JointKind::Linear, JointKind::Angle];
+        let series = vec![vec![[1.0; 3]; 2], vec![[2.0; 3]; 2], vec![[3.0; 3]; 2]];
+        let c = Clip::new(names, kinds, series, 30.0).unwrap();
+        let s = c.select_joints(&["c".into(), "b".into()]).unwrap();
+        assert_eq!(s.joint_names(), &["c".to_string(), "b".to_string()]);
+        assert_eq!(s.kinds(), &[JointKind::Angle, JointKind::Linear]);
+        assert_eq!(s.series(0), &[[3.0; 3]; 2]);
+        assert_eq!((s.frame_count(), s.fps()), (2, 30.0));
+        assert_eq!(
+            c.select_joints(&["d".into()]).unwrap_err(),
+            ClipError::NoJoint("d".into())
+        );
+        assert!(c.select_joints(&[]).is_err());
+    }
+
+    #[test]
     fn range_checks() {
         let c = clip(&[[0.0; 3], [1.0; 3], [2.0; 3]], JointKind::Linear);
         let r = c.range(1, 3).unwrap();

@@ -28,6 +28,8 @@ pub enum BenchCommand {
     Dtw(DtwArgs),
     /// Per-frame cost of the streaming matcher on the bundled clips, and matcher sizes.
     Spot(SpotBenchArgs),
+    /// Latency of `morphmatch watch`: a frame written into its stdin to its event line (p50, p99).
+    Latency(crate::latency::LatencyArgs),
 }
 
 /// Arguments of `bench spot`.
@@ -118,6 +120,7 @@ pub fn run(cmd: BenchCommand) -> Result<u8, Error> {
         BenchCommand::Emd(a) => emd(&a),
         BenchCommand::Dtw(a) => dtw(&a),
         BenchCommand::Spot(a) => spot(&a),
+        BenchCommand::Latency(a) => crate::latency::run(&a),
     }
 }
 

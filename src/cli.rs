@@ -19,13 +19,19 @@ pub const EXIT_ERROR: u8 = 2;
 
 /// Motion matching by Earth Mover's Distance over Douglas-Peucker key points.
 ///
-/// With no command, runs the demo on the bundled clips.
+/// With no command, runs the demo: the bundled templates watch the bundled recording
+/// (data/demo) in real time, events print as they fire, then the summary and the score.
 #[derive(Debug, Parser)]
-#[command(name = "morphmatch", version, about, long_about = None)]
+#[command(name = "morphmatch", version, about, long_about = None,
+          args_conflicts_with_subcommands = true)]
 pub struct Cli {
-    /// The command to run; none runs the demo on the bundled clips.
+    /// The command to run; none runs the demo.
     #[command(subcommand)]
     pub command: Option<Command>,
+
+    /// The demo: replay the recording as fast as possible instead of in real time.
+    #[arg(long)]
+    pub fast: bool,
 }
 
 /// The commands.
@@ -44,7 +50,7 @@ pub enum Command {
     Search(crate::commands::search::SearchArgs),
     /// Spot gestures in a recording with a template pack: events as they would fire live.
     Spot(crate::commands::spot::SpotArgs),
-    /// Watch a live stream (stdin or a file) for gestures: one JSON line per event, as it fires.
+    /// Watch a live stream (stdin, a serial port or a file) for gestures: one JSON line per event.
     Watch(crate::commands::watch::WatchArgs),
     /// Score spotting against truth action points: precision, recall, F1, latency.
     EvalSpot(crate::commands::eval_spot::EvalSpotArgs),
@@ -57,6 +63,8 @@ pub enum Command {
     Templates(crate::commands::templates::TemplatesCommand),
     /// Prepare the Cortex-M firmware example's inputs: pack, frames and the expected events.
     Embed(crate::commands::embed::EmbedArgs),
+    /// A tour of the bundled clips: key points, EMD distances, nearest neighbours.
+    Tour,
 }
 
 /// Parse the process's arguments, run, and map the outcome to an exit code.
@@ -77,7 +85,8 @@ pub fn main() -> ExitCode {
 /// Run one parsed command line.
 pub fn run(cli: Cli) -> Result<u8, Error> {
     match cli.command {
-        None => crate::tour::run(),
+        None => crate::demo::run(cli.fast),
+        Some(Command::Tour) => crate::tour::run(),
         Some(Command::Bench(b)) => bench::run(b),
         Some(Command::Info(a)) => crate::commands::info::run(&a),
         Some(Command::Features(a)) => crate::commands::features::run(&a),

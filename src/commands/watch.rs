@@ -1,13 +1,16 @@
-//! `morphmatch watch --templates PACK [--input FILE|-] [--exec 'PROGRAM ARGS'] [--quiet]`: spot
-//! gestures in a live stream through [`crate::pipeline`]; one JSON line per event on stdout,
-//! flushed at once, and a summary on stderr at the end.
+//! `morphmatch watch --templates PACK [--input FILE|- [--realtime] | --serial PATH --baud N]
+//! [--exec 'PROGRAM ARGS'] [--quiet]`: spot gestures in a live stream through
+//! [`crate::pipeline`]; one JSON line per event on stdout, flushed at once, and a summary on
+//! stderr at the end of the input or on Ctrl-C.
 //!
 //! `--exec` starts a process per event (program and arguments split on whitespace, no shell)
 //! with the event in its environment: `MORPHMATCH_LABEL`, `MORPHMATCH_DISTANCE`,
-//! `MORPHMATCH_RATIO`, `MORPHMATCH_TIME` (seconds) and `MORPHMATCH_TEMPLATE` (index).
+//! `MORPHMATCH_RATIO`, `MORPHMATCH_SCALE`, `MORPHMATCH_TIME` (seconds), `MORPHMATCH_WINDOW_START`,
+//! `MORPHMATCH_WINDOW_END` (seconds), `MORPHMATCH_TEMPLATE` (index) and `MORPHMATCH_FRAME` (the
+//! input frame that released the event).
 
 use std::io::{self, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 
 use clap::Args;
@@ -15,8 +18,7 @@ use clap::Args;
 use super::spot::{matcher_config, read_pack_bytes, MatchArgs};
 use super::ReadArgs;
 use crate::cli::{Error, EXIT_OK};
-use crate::pipeline::{Source, WatchConfig, WatchError, Watcher};
-use crate::spotting::SpotEvent;
+use crate::pipeline::{Source, WatchConfig, WatchError, WatchEvent, Watcher};
 
 /// Arguments of `watch`.
 #[derive(Debug, Args)]
@@ -33,10 +35,31 @@ pub struct WatchArgs {
     #[arg(long, value_name = "FILE", default_value = "-")]
     pub input: PathBuf,
 
+    /// Read a serial port instead: lines in the same CSV forms as standard input.
+    ///
+    /// Garbage (partial lines, binary noise, lines over 64 KiB, text before the header) is
+    /// counted as bad lines and skipped to the next line; when the port goes away (an unplugged
+    /// USB adapter) it is reopened with backoff (50 ms doubling to 2 s) and counted as a
+    /// reconnect. A header line repeated after a board reset is skipped.
+    #[arg(long, value_name = "PATH", conflicts_with_all = ["input", "realtime"])]
+    pub serial: Option<PathBuf>,
+
+    /// The serial port's speed in bits per second.
+    #[arg(long, value_name = "N", default_value_t = 115_200, requires = "serial",
+          value_parser = clap::value_parser!(u32).range(1..))]
+    pub baud: u32,
+
+    /// Replay a file at its own frame rate (its time column, or its stated rate) instead of as
+    /// fast as possible.
+    #[arg(long)]
+    pub realtime: bool,
+
     /// Start PROGRAM with ARGS for each event (split on whitespace, no shell).
     ///
     /// The event is in its environment: MORPHMATCH_LABEL, MORPHMATCH_DISTANCE,
-    /// MORPHMATCH_RATIO, MORPHMATCH_TIME (seconds) and MORPHMATCH_TEMPLATE (index).
+    /// MORPHMATCH_RATIO, MORPHMATCH_SCALE, MORPHMATCH_TIME (seconds), MORPHMATCH_WINDOW_START and
+    /// MORPHMATCH_WINDOW_END (seconds), MORPHMATCH_TEMPLATE (index) and MORPHMATCH_FRAME (the input
+    /// frame that released the event). The process is not waited for; its exit status is ignored.
     #[arg(long, value_name = "'PROGRAM ARGS'", value_parser = command_line)]
     pub exec: Option<ExecLine>,
 
@@ -66,17 +89,27 @@ fn command_line(s: &str) -> Result<ExecLine, String> {
 }
 
 /// Start `argv` for `e`, with the event in its environment.
-fn spawn(argv: &[String], e: &SpotEvent) -> Result<Child, Error> {
+fn spawn(argv: &[String], e: &WatchEvent) -> Result<Child, Error> {
     Command::new(&argv[0])
         .args(&argv[1..])
         .env("MORPHMATCH_LABEL", &e.label)
         .env("MORPHMATCH_DISTANCE", e.distance.to_string())
         .env("MORPHMATCH_RATIO", e.ratio.to_string())
+        .env("MORPHMATCH_SCALE", e.scale.to_string())
         .env("MORPHMATCH_TIME", e.decided_s.to_string())
+        .env("MORPHMATCH_WINDOW_START", e.start_s.to_string())
+        .env("MORPHMATCH_WINDOW_END", e.end_s.to_string())
         .env("MORPHMATCH_TEMPLATE", e.template.to_string())
+        .env("MORPHMATCH_FRAME", e.frame.to_string())
         .stdin(Stdio::null())
         .spawn()
         .map_err(|err| Error::new(err).context(format!("--exec {}", argv[0])))
+}
+
+/// Stop `handle` on Ctrl-C (SIGINT, SIGTERM with the `termination`-less default: SIGINT only).
+/// A handler already set in this process (a second run) is left as it is.
+pub fn stop_on_ctrl_c(handle: crate::pipeline::StopHandle) {
+    let _ = ctrlc::set_handler(move || handle.stop());
 }
 
 /// Run `watch`.
@@ -89,6 +122,11 @@ pub fn run(a: &WatchArgs) -> Result<u8, Error> {
             "watch: --start and --end are not supported on a stream yet",
         ));
     }
+    if a.realtime && a.input == Path::new("-") {
+        return Err(Error::new(
+            "watch: --realtime replays a file (--input FILE); a live stream is already real time",
+        ));
+    }
     let probe = Watcher::new(bytes.clone(), WatchConfig::default())
         .map_err(|e| e.context(a.templates.display().to_string()))?;
     let fps = probe.fps();
@@ -98,32 +136,34 @@ pub fn run(a: &WatchArgs) -> Result<u8, Error> {
         ..WatchConfig::default()
     };
     let watcher = Watcher::new(bytes, cfg)?;
-    let source =
-        Source::from_arg(&a.input, read.options()).with_relative_to(read.relative_to.clone());
+    let source = match &a.serial {
+        Some(port) => Source::serial(port, a.baud, read.options()),
+        None => Source::from_arg(&a.input, read.options()).realtime(a.realtime),
+    }
+    .with_relative_to(read.relative_to.clone());
+    let name = source.name();
     let mut children: Vec<Child> = Vec::new();
     let out = io::stdout();
-    let res = watcher
-        .on_event(|e: &SpotEvent| -> Result<bool, Error> {
-            if !a.quiet {
-                let mut w = out.lock();
-                writeln!(w, "{}", e.to_json())?;
-                w.flush()?;
-            }
-            if let Some(argv) = &a.exec {
-                children.retain_mut(|c| !matches!(c.try_wait(), Ok(Some(_))));
-                children.push(spawn(&argv.0, e)?);
-            }
-            Ok(true)
-        })
-        .run(source);
+    let watch = watcher.on_event(|e: &WatchEvent| -> Result<bool, Error> {
+        if !a.quiet {
+            let mut w = out.lock();
+            writeln!(w, "{}", e.to_json())?;
+            w.flush()?;
+        }
+        if let Some(argv) = &a.exec {
+            children.retain_mut(|c| !matches!(c.try_wait(), Ok(Some(_))));
+            children.push(spawn(&argv.0, e)?);
+        }
+        Ok(true)
+    });
+    stop_on_ctrl_c(watch.stop_handle());
+    let res = watch.run(source);
     for mut c in children {
         let _ = c.wait();
     }
     let summary = match res {
         Ok(s) => s,
-        Err(WatchError::Callback(e) | WatchError::Pipeline(e)) => {
-            return Err(e.context(a.input.display().to_string()))
-        }
+        Err(WatchError::Callback(e) | WatchError::Pipeline(e)) => return Err(e.context(name)),
     };
     eprintln!("morphmatch: watch: {summary}");
     Ok(EXIT_OK)

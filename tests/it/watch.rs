@@ -105,3 +105,481 @@ fn a_bad_line_in_stdin_is_counted_and_skipped() {
     assert!(out.lines().count() > 0, "the run stopped: {err}");
     assert!(err.contains(":151:"), "the bad line's position: {err}");
 }
+
+/// The bundled demo folder.
+fn demo_data(rel: &str) -> PathBuf {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/demo")).join(rel)
+}
+
+/// `watch` on a file: the event objects printed.
+fn watch_file(pack: &Path, file: &Path, extra: &[&str]) -> Vec<serde_json::Value> {
+    let out = bin()
+        .args(["watch", "--templates"])
+        .arg(pack)
+        .arg("--input")
+        .arg(file)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+/// `spot --json` on a file.
+fn spot_file(pack: &Path, file: &Path) -> Vec<serde_json::Value> {
+    let out = bin()
+        .args(["spot", "--json", "--templates"])
+        .arg(pack)
+        .arg(file)
+        .output()
+        .unwrap();
+    assert!(out.status.code() == Some(0) || out.status.code() == Some(1));
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+/// The same events: labels, templates, distances and scales equal, times within `dt` seconds.
+fn assert_same_events(a: &[serde_json::Value], b: &[serde_json::Value], dt: f64) {
+    assert_eq!(a.len(), b.len(), "{a:?}\n{b:?}");
+    for (x, y) in a.iter().zip(b) {
+        for f in ["label", "template", "distance", "scale", "ratio"] {
+            assert_eq!(x[f], y[f], "{f}: {x} vs {y}");
+        }
+        for f in ["time_s", "window_start_s", "window_end_s"] {
+            let (p, q) = (x[f].as_f64().unwrap(), y[f].as_f64().unwrap());
+            assert!((p - q).abs() <= dt, "{f}: {x} vs {y}");
+        }
+    }
+}
+
+#[test]
+fn watch_a_file_and_spot_it_agree() {
+    // At the pack's rate (BVH at 120 Hz, a 120 Hz pack): the same events to the microsecond.
+    let p = pack("agree");
+    let clip = demo("07_01.bvh");
+    let w = watch_file(&p, &clip, &[]);
+    assert!(!w.is_empty());
+    assert_same_events(&w, &spot_file(&p, &clip), 1e-9);
+    // The demo's recording (CSV with a time column): spot takes the rate from the time column's
+    // span, so times may differ by a microsecond of rounding; the events are the same.
+    let (dp, rec) = (demo_data("demo.mmpk"), demo_data("recording.csv"));
+    let w = watch_file(&dp, &rec, &[]);
+    assert!(w.len() > 10, "{}", w.len());
+    assert_same_events(&w, &spot_file(&dp, &rec), 2e-6);
+}
+
+#[test]
+fn watch_resamples_to_the_pack_rate_as_spot_does() {
+    // A pack at 60 Hz (its examples read with --fps 60) against a 120 Hz clip: both resample.
+    let m = tmp("sixty.csv");
+    crate::fixtures::write_demo_manifest(&m);
+    let p = tmp("sixty.mmpk");
+    let out = bin()
+        .args(["templates", "build", "--fps", "60", "--manifest"])
+        .arg(&m)
+        .arg("-o")
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // 317 frames at 120 Hz span 316 periods: 158 at 60 Hz, so batch and streaming resampling
+    // take the same frames.
+    let clip = demo("07_01.bvh");
+    let (w, s) = (watch_file(&p, &clip, &[]), spot_file(&p, &clip));
+    assert_same_events(&w, &s, 1e-9);
+}
+
+/// A child `watch` with piped stdio; its stdout lines and stderr lines arrive on channels.
+struct Live {
+    child: std::process::Child,
+    out: std::sync::mpsc::Receiver<String>,
+    err: std::sync::mpsc::Receiver<String>,
+}
+
+fn lines_of(r: impl std::io::Read + Send + 'static) -> std::sync::mpsc::Receiver<String> {
+    use std::io::BufRead;
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for l in std::io::BufReader::new(r).lines() {
+            let Ok(l) = l else { break };
+            if tx.send(l).is_err() {
+                break;
+            }
+        }
+    });
+    rx
+}
+
+impl Live {
+    fn start(args: &[&std::ffi::OsStr]) -> Live {
+        let mut child = bin()
+            .args(args)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let out = lines_of(child.stdout.take().unwrap());
+        let err = lines_of(child.stderr.take().unwrap());
+        Live { child, out, err }
+    }
+
+    /// The next event; a generous guard against a hang, not a timing assertion.
+    fn event(&self) -> serde_json::Value {
+        let l = self
+            .out
+            .recv_timeout(std::time::Duration::from_secs(300))
+            .expect("an event line");
+        serde_json::from_str(&l).unwrap()
+    }
+
+    /// Stderr lines until one contains `what`.
+    fn wait_stderr(&self, what: &str) -> Vec<String> {
+        let mut seen = Vec::new();
+        loop {
+            let l = self
+                .err
+                .recv_timeout(std::time::Duration::from_secs(300))
+                .unwrap_or_else(|_| panic!("no {what:?} on stderr: {seen:?}"));
+            let hit = l.contains(what);
+            seen.push(l);
+            if hit {
+                return seen;
+            }
+        }
+    }
+}
+
+#[test]
+fn stdin_each_event_arrives_before_the_next_frame_is_written() {
+    let p = pack("slow-stdin");
+    let clip = demo("07_01.bvh");
+    // Where the events fall, from the same frames as a file.
+    let expected: Vec<u64> = watch_file(&p, &clip, &[])
+        .iter()
+        .map(|e| e["frame"].as_u64().unwrap())
+        .collect();
+    assert!(!expected.is_empty());
+    let lines = csv("07_01.bvh");
+    let live = Live::start(&["watch".as_ref(), "--templates".as_ref(), p.as_os_str()]);
+    let mut stdin = live.child.stdin.as_ref().unwrap();
+    writeln!(stdin, "{}", lines[0]).unwrap();
+    let mut got = Vec::new();
+    for (i, l) in lines[1..].iter().enumerate() {
+        writeln!(stdin, "{l}").unwrap();
+        stdin.flush().unwrap();
+        if expected.contains(&(i as u64)) {
+            // The event released by frame i comes out while the rest is still unwritten.
+            let e = live.event();
+            assert_eq!(e["frame"].as_u64(), Some(i as u64), "{e}");
+            got.push(e);
+        }
+    }
+    let Live {
+        mut child,
+        out,
+        err,
+    } = live;
+    drop(child.stdin.take());
+    assert!(child.wait().unwrap().success());
+    assert!(out.try_recv().is_err(), "an event after the last frame");
+    let err: Vec<String> = err.iter().collect();
+    assert!(
+        err.iter().any(|l| l.contains(&format!(
+            "{} frames, {} events, 0 dropped",
+            lines.len() - 1,
+            got.len()
+        ))),
+        "{err:?}"
+    );
+}
+
+#[test]
+fn exec_gets_the_event_in_its_environment() {
+    use std::os::unix::fs::PermissionsExt;
+    let p = pack("exec");
+    let dir = tmp("exec-out");
+    std::fs::create_dir_all(&dir).unwrap();
+    let hook = tmp("hook.sh");
+    std::fs::write(
+        &hook,
+        "#!/bin/sh\nenv | grep '^MORPHMATCH_' | sort > \"$HOOK_DIR/event-$MORPHMATCH_FRAME\"\n",
+    )
+    .unwrap();
+    std::fs::set_permissions(&hook, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let clip = demo("07_01.bvh");
+    let out = bin()
+        .args(["watch", "--templates"])
+        .arg(&p)
+        .arg("--input")
+        .arg(&clip)
+        .arg("--exec")
+        .arg(&hook)
+        .env("HOOK_DIR", &dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let events: Vec<serde_json::Value> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert!(!events.is_empty());
+    for e in &events {
+        let f = dir.join(format!("event-{}", e["frame"]));
+        let env = std::fs::read_to_string(&f).unwrap_or_else(|_| panic!("no {f:?} for {e}"));
+        let var = |k: &str| -> String {
+            env.lines()
+                .find_map(|l| l.strip_prefix(&format!("MORPHMATCH_{k}=")))
+                .unwrap_or_else(|| panic!("{k} missing: {env}"))
+                .to_string()
+        };
+        assert_eq!(var("LABEL"), e["label"].as_str().unwrap());
+        assert_eq!(var("TEMPLATE"), e["template"].to_string());
+        assert_eq!(var("FRAME"), e["frame"].to_string());
+        let num = |k: &str| var(k).parse::<f64>().unwrap();
+        assert!((num("DISTANCE") - e["distance"].as_f64().unwrap()).abs() < 1e-3);
+        assert!((num("RATIO") - e["ratio"].as_f64().unwrap()).abs() < 1e-6);
+        assert!((num("TIME") - e["time_s"].as_f64().unwrap()).abs() < 1e-9);
+        assert!((num("WINDOW_START") - e["window_start_s"].as_f64().unwrap()).abs() < 1e-9);
+        assert!((num("WINDOW_END") - e["window_end_s"].as_f64().unwrap()).abs() < 1e-9);
+        assert!((num("SCALE") - e["scale"].as_f64().unwrap()).abs() < 1e-6);
+    }
+}
+
+/// The first `n` frames of the demo's recording as CSV text.
+fn demo_text(n: usize) -> String {
+    let t = std::fs::read_to_string(demo_data("recording.csv")).unwrap();
+    t.lines().take(n + 1).collect::<Vec<_>>().join("\n") + "\n"
+}
+
+fn demo_watcher(frames: usize, events: usize) -> morphmatch::pipeline::Watcher {
+    let bytes = std::fs::read(demo_data("demo.mmpk")).unwrap();
+    let fps = morphmatch::pipeline::Watcher::with_defaults(bytes.clone())
+        .unwrap()
+        .fps();
+    let m = morphmatch::demo::default_match_args();
+    let cfg = morphmatch::pipeline::WatchConfig {
+        matcher: morphmatch::commands::spot::matcher_config(&m, fps).unwrap(),
+        frame_capacity: frames,
+        event_capacity: events,
+        ..Default::default()
+    };
+    morphmatch::pipeline::Watcher::new(bytes, cfg).unwrap()
+}
+
+#[test]
+fn a_slow_callback_loses_no_event_of_a_file() {
+    use morphmatch::pipeline::{Source, WatchEvent};
+    let file = tmp("slow-sink.csv");
+    std::fs::write(&file, demo_text(1200)).unwrap();
+    let collect = |slow: bool| {
+        let mut got: Vec<WatchEvent> = Vec::new();
+        let s = demo_watcher(if slow { 2 } else { 256 }, 1)
+            .on_event(|e: &WatchEvent| -> Result<bool, std::io::Error> {
+                if slow {
+                    std::thread::sleep(std::time::Duration::from_millis(30));
+                }
+                got.push(e.clone());
+                Ok(true)
+            })
+            .run(Source::file(&file, Default::default()))
+            .unwrap();
+        (got, s)
+    };
+    let (fast, fs) = collect(false);
+    let (slow, ss) = collect(true);
+    assert!(fast.len() >= 5, "{}", fast.len());
+    assert_eq!(slow, fast);
+    assert_eq!((fs.dropped, ss.dropped), (0, 0));
+    assert_eq!((fs.frames, ss.frames), (1200, 1200));
+}
+
+#[test]
+fn a_live_source_drops_the_oldest_frames_and_counts_them() {
+    use morphmatch::pipeline::{Source, WatchEvent};
+    // All 1,200 frames arrive at once and the callback is slow: the matcher falls behind.
+    let text = demo_text(1200);
+    let mut events = 0u64;
+    let s = demo_watcher(4, 1)
+        .on_event(|_: &WatchEvent| -> Result<bool, std::io::Error> {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+            events += 1;
+            Ok(true)
+        })
+        .run(Source::reader(
+            std::io::Cursor::new(text),
+            Default::default(),
+        ))
+        .unwrap();
+    assert_eq!(s.frames, 1200);
+    assert!(s.dropped > 0, "{s}");
+    assert_eq!(s.matched + s.dropped, s.frames, "{s}");
+    assert_eq!(s.events, events);
+    assert!(s
+        .to_string()
+        .contains(&format!("{} dropped frames", s.dropped)));
+}
+
+/// A pseudo-terminal pair whose descriptors children do not inherit (serialport opens them
+/// without close-on-exec; a `watch` holding the board's end would keep the port from going away).
+fn pair() -> (serialport::TTYPort, serialport::TTYPort) {
+    use nix::fcntl::{fcntl, FcntlArg, FdFlag};
+    use std::os::fd::AsRawFd;
+    let (a, b) = serialport::TTYPort::pair().unwrap();
+    for fd in [a.as_raw_fd(), b.as_raw_fd()] {
+        fcntl(fd, FcntlArg::F_SETFD(FdFlag::FD_CLOEXEC)).unwrap();
+    }
+    (a, b)
+}
+
+#[test]
+fn serial_over_a_pty_with_garbage_a_disconnect_and_a_reconnect() {
+    use serialport::SerialPort;
+    let p = pack("serial");
+    let lines = csv("07_01.bvh");
+    let link = tmp("ttyFAKE");
+    let point = |target: &str| {
+        let t = tmp("ttyFAKE.new");
+        let _ = std::fs::remove_file(&t);
+        std::os::unix::fs::symlink(target, &t).unwrap();
+        std::fs::rename(&t, &link).unwrap();
+    };
+    let (mut board, held) = pair();
+    point(&held.name().unwrap());
+    let live = Live::start(&[
+        "watch".as_ref(),
+        "--templates".as_ref(),
+        p.as_os_str(),
+        "--serial".as_ref(),
+        link.as_os_str(),
+        "--baud".as_ref(),
+        "115200".as_ref(),
+    ]);
+    // A board that resets when the port opens: noise and a banner before the header.
+    board
+        .write_all(b"\x00\xff\xfe noise\r\nboot v1.2\r\n")
+        .unwrap();
+    board
+        .write_all(format!("{}\r\n", lines[0]).as_bytes())
+        .unwrap();
+    let mut bad = 2;
+    for (i, l) in lines[1..].iter().enumerate() {
+        if i == 20 {
+            board.write_all(b"1,2,3\r\n").unwrap(); // the wrong field count
+            board.write_all(b"\xfe\xfe\x01\x02\n").unwrap(); // binary noise
+            board.write_all(&vec![b'7'; 70_000]).unwrap(); // a line that never ends...
+            board.write_all(b"\n").unwrap(); // ...until here
+            bad += 3;
+        }
+        if i == 40 {
+            board.write_all(&l.as_bytes()[..l.len() / 2]).unwrap(); // half a line, then a new one
+            board.write_all(b"\n").unwrap();
+            bad += 1;
+        }
+        board.write_all(l.as_bytes()).unwrap();
+        board.write_all(b"\n").unwrap();
+    }
+    let first = live.event();
+    assert_eq!(first["label"], "walk", "{first}");
+    // Unplugged: both ends of the pair go away, the path dangles.
+    drop(board);
+    drop(held);
+    live.wait_stderr("disconnected");
+    let (mut board, held) = pair();
+    point(&held.name().unwrap());
+    live.wait_stderr("reconnected");
+    // The board restarts: its header again (skipped), its clock from 0 (the stream goes on).
+    for l in &lines {
+        board.write_all(l.as_bytes()).unwrap();
+        board.write_all(b"\n").unwrap();
+    }
+    let mut later = live.event();
+    while later["time_s"].as_f64() <= first["time_s"].as_f64() {
+        later = live.event();
+    }
+    assert!(
+        later["time_s"].as_f64().unwrap() > 2.64,
+        "after the first pass: {later}"
+    );
+    let status = Command::new("kill")
+        .args(["-INT", &live.child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let Live { mut child, err, .. } = live;
+    assert!(child.wait().unwrap().success(), "Ctrl-C is a clean stop");
+    drop(held);
+    let err: Vec<String> = err.iter().collect();
+    let summary = err
+        .iter()
+        .find(|l| l.starts_with("morphmatch: watch:"))
+        .unwrap_or_else(|| panic!("no summary: {err:?}"));
+    assert!(summary.contains(" 1 reconnects"), "{summary}");
+    let n: u64 = summary
+        .split(", ")
+        .find_map(|f| f.strip_suffix(" bad lines"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(n >= bad, "{n} bad lines, {bad} written: {summary}");
+}
+
+#[test]
+fn the_demo_scores_above_its_floor() {
+    let out = bin().arg("--fast").output().unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains("morphmatch: watch: 4125 frames"), "{text}");
+    let f1: f64 = text
+        .lines()
+        .find_map(|l| l.strip_prefix("macro").and_then(|r| r.rsplit(' ').next()))
+        .unwrap()
+        .parse()
+        .unwrap();
+    // Measured 0.609 with the bundled pack (README, "Watching a live stream").
+    assert!(f1 >= 0.5, "macro F1 {f1}: {text}");
+}
+
+#[test]
+fn the_bundled_demo_pack_is_what_templates_build_makes() {
+    let out = tmp("regen.mmpk");
+    let o = bin()
+        .current_dir(demo_data(""))
+        .args([
+            "templates",
+            "build",
+            "--truth",
+            "train-truth.csv",
+            "train.csv",
+            "-o",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        std::fs::read(&out).unwrap() == std::fs::read(demo_data("demo.mmpk")).unwrap(),
+        "templates build no longer makes data/demo/demo.mmpk: if the change is meant, run \
+         `data/demo/make.sh pack` and update the demo's figures in the README"
+    );
+}

@@ -478,6 +478,7 @@ where
         }
 
         let mut events = 0u64;
+        let mut stopped = false;
         let stop = self.stop.clone();
         let stop_rx = self.stop_rx.clone();
         let outcome = std::thread::scope(|s| {
@@ -539,19 +540,24 @@ where
                 })
                 .expect("spawning the matcher thread");
             let mut cb_err = None;
+            let mut early = false;
             for e in event_rx.iter() {
                 match (self.callback)(&e) {
                     Ok(true) => events += 1,
                     Ok(false) => {
                         events += 1;
+                        early = true;
                         break;
                     }
                     Err(err) => {
                         cb_err = Some(err);
+                        early = true;
                         break;
                     }
                 }
             }
+            // Stopped (callback or handle) before the source ended: the reader may still block.
+            stopped = early || stop.is_stopped();
             stop.stop();
             drop(event_rx);
             let m = m.join().expect("the matcher thread panicked");
@@ -564,7 +570,7 @@ where
         let (mut lat, rejected, matched) = m.map_err(pe)?;
         // At the end of the source the reader has ended (or is ending): its error matters. After
         // a stop, a live reader may still wait for a line; it is not joined.
-        if reader.is_finished() {
+        if !stopped || reader.is_finished() {
             reader
                 .join()
                 .unwrap_or_else(|_| Err(Error::new("the reader thread panicked")))

@@ -13,6 +13,7 @@
 //! paper's section 4), [`plot`] (PNG figures).
 
 pub mod bench;
+pub mod calibrate;
 pub mod cli;
 pub mod commands;
 pub mod compare;

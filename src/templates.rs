@@ -47,6 +47,7 @@ use morphmatch_core::Feature;
 use crate::cli::Error;
 use crate::compare::{Comparer, MotionFeatures};
 use crate::motion::Clip;
+use crate::spotting::{Template, TemplateSet};
 
 /// The most templates a pack built or shown here holds (the core reads any `K` it is given).
 pub const MAX_TEMPLATES: usize = 1024;
@@ -265,6 +266,8 @@ pub struct TemplateReport {
 pub struct Built {
     /// The pack's bytes.
     pub bytes: Vec<u8>,
+    /// The same templates in memory (the matcher reads them as it reads the pack).
+    pub set: TemplateSet,
     /// Per template.
     pub templates: Vec<TemplateReport>,
     /// The pack's frame rate (the median of the examples').
@@ -578,58 +581,82 @@ pub fn build(examples: &[Example], s: &Settings) -> Result<Built, Error> {
             spring,
         });
     }
-    let joints: Vec<JointSpec> = names
-        .iter()
-        .zip(&kinds)
-        .zip(&s.weights)
-        .map(|((name, &kind), &weight)| JointSpec { kind, weight, name })
-        .collect();
-    let feats: Vec<Vec<&[Feature]>> = reps
-        .iter()
-        .map(|(r, _)| {
-            prepared[*r]
-                .features
-                .joints
-                .iter()
-                .map(Vec::as_slice)
-                .collect()
-        })
-        .collect();
-    let specs: Vec<TemplateSpec> = reps
-        .iter()
-        .zip(&feats)
-        .zip(&reports)
-        .map(|(((r, _), f), rep)| TemplateSpec {
-            label: &rep.label,
-            threshold: rep.emd.threshold,
-            spring_threshold: rep.spring.threshold,
-            frames: prepared[*r].frame_count,
-            features: f,
-            spring: &prepared[*r].frames,
-        })
-        .collect();
-    if specs.len() > MAX_TEMPLATES {
+    if reps.len() > MAX_TEMPLATES {
         return Err(Error::new(format!(
             "{} templates: at most {MAX_TEMPLATES} in a pack",
-            specs.len()
+            reps.len()
         )));
     }
-    let parts = PackParts {
+    let set = TemplateSet {
+        names,
+        kinds,
+        weights: s.weights.clone(),
         lambda: s.lambda,
         epsilon: s.epsilon,
+        fps,
+        templates: reps
+            .iter()
+            .zip(&reports)
+            .map(|((r, _), rep)| Template {
+                label: rep.label.clone(),
+                threshold: rep.emd.threshold,
+                frames: prepared[*r].frame_count,
+                features: prepared[*r].features.joints.clone(),
+                spring: prepared[*r].frames.clone(),
+                spring_threshold: rep.spring.threshold,
+            })
+            .collect(),
+    };
+    Ok(Built {
+        bytes: emit(&set)?,
+        set,
+        templates: reports,
         fps: fps as f32,
+        examples: examples.len(),
+    })
+}
+
+/// The pack of a template set (the core's emitter, [`PackParts::emit`]).
+///
+/// # Errors
+/// A value the format does not allow (the core's [`morphmatch_core::error::EmitError`]).
+pub fn emit(set: &TemplateSet) -> Result<Vec<u8>, Error> {
+    let joints: Vec<JointSpec> = set
+        .names
+        .iter()
+        .zip(&set.kinds)
+        .zip(&set.weights)
+        .map(|((name, &kind), &weight)| JointSpec { kind, weight, name })
+        .collect();
+    let feats: Vec<Vec<&[Feature]>> = set
+        .templates
+        .iter()
+        .map(|t| t.features.iter().map(Vec::as_slice).collect())
+        .collect();
+    let specs: Vec<TemplateSpec> = set
+        .templates
+        .iter()
+        .zip(&feats)
+        .map(|(t, f)| TemplateSpec {
+            label: &t.label,
+            threshold: t.threshold,
+            spring_threshold: t.spring_threshold,
+            frames: t.frames,
+            features: f,
+            spring: &t.spring,
+        })
+        .collect();
+    let parts = PackParts {
+        lambda: set.lambda,
+        epsilon: set.epsilon,
+        fps: set.fps as f32,
         joints: &joints,
         templates: &specs,
     };
     let mut bytes = vec![0u8; parts.buffer_len()?];
     let n = parts.emit(&mut bytes)?;
     bytes.truncate(n);
-    Ok(Built {
-        bytes,
-        templates: reports,
-        fps: fps as f32,
-        examples: examples.len(),
-    })
+    Ok(bytes)
 }
 
 /// Greedy k-medoids over `members` (PAM's BUILD): the medoid first, then each next example the

@@ -3,24 +3,24 @@
 //! the rule is [`crate::spot_eval`]): per label precision, recall, F1, macro averages, latency.
 //!
 //! With `--train FILE,...` the thresholds are first calibrated on training recordings (never the
-//! evaluated ones): every pack threshold is multiplied by each factor of [`SWEEP`], the training
-//! recordings are spotted with the real matcher, and the factor of the best training macro F1 is
-//! used for the evaluated run.
+//! evaluated ones, nor those the templates were cut from): [`crate::calibrate::sweep`] multiplies
+//! every pack threshold by each factor of its sweep, spots the training recordings with the real
+//! matcher, and the factor of the best training macro F1 is used for the evaluated run.
 
-use std::collections::BTreeMap;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use morphmatch_core::matcher::{MatcherConfig, Templates};
+use morphmatch_core::matcher::Templates;
 
 use super::spot::{
     conform, matcher_config, pack_joint_names, parse_pack, read_pack_bytes, MatchArgs,
 };
 use super::ReadArgs;
+use crate::calibrate::{detections, spot_all, sweep, Recording, Sweep};
 use crate::cli::{Error, EXIT_OK};
-use crate::spot_eval::{quantile, read_truth, score, Detection, SpotScore};
-use crate::spotting::{new_matcher, replay, SpotEvent, WithThresholds};
+use crate::spot_eval::{quantile, read_truth, score, SpotScore};
+use crate::spotting::WithThresholds;
 
 /// Arguments of `eval-spot`.
 #[derive(Debug, Args)]
@@ -103,77 +103,27 @@ fn streams(files: &[PathBuf], sequences: &[String]) -> Vec<Stream> {
     out
 }
 
-/// Events per stream name, as a worker returns them.
-type Spotted = Vec<(String, Vec<SpotEvent>)>;
-
-/// Spot every stream (two at a time); events per stream name.
-fn spot_all<T: Templates + Sync>(
+/// Read every stream and put it in the pack's joint order and frame rate.
+fn recordings<T: Templates>(
     set: &T,
     names: &[String],
     fps: f64,
-    cfg: MatcherConfig,
     read: &ReadArgs,
     streams: &[Stream],
-) -> Result<BTreeMap<String, Vec<SpotEvent>>, Error> {
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(2);
-    let chunks: Vec<&[Stream]> = streams
-        .chunks(streams.len().div_ceil(workers).max(1))
-        .collect();
-    let results: Vec<Result<Spotted, Error>> = std::thread::scope(|s| {
-        let hs: Vec<_> = chunks
-            .iter()
-            .map(|chunk| {
-                s.spawn(move || {
-                    let mut out = Vec::new();
-                    for st in *chunk {
-                        let mut r = read.clone();
-                        if st.sequence.is_some() {
-                            r.sequence.clone_from(&st.sequence);
-                        }
-                        let file = st.name.clone();
-                        let clip = r.read(&st.path)?;
-                        let clip =
-                            conform(&clip, set, names, fps).map_err(|e| e.context(file.clone()))?;
-                        let mut m = new_matcher(set, cfg).map_err(Error::new)?;
-                        let rep = replay(&mut m, &clip)
-                            .map_err(|e| Error::new(e).context(file.clone()))?;
-                        out.push((file, rep.events));
-                    }
-                    Ok(out)
-                })
+) -> Result<Vec<Recording>, Error> {
+    streams
+        .iter()
+        .map(|st| {
+            let mut r = read.clone();
+            if st.sequence.is_some() {
+                r.sequence.clone_from(&st.sequence);
+            }
+            let clip = r.read(&st.path)?;
+            let clip = conform(&clip, set, names, fps).map_err(|e| e.context(st.name.clone()))?;
+            Ok(Recording {
+                name: st.name.clone(),
+                clip,
             })
-            .collect();
-        hs.into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err(Error::new("a spotting worker panicked")))
-            })
-            .collect()
-    });
-    let mut out = BTreeMap::new();
-    for r in results {
-        out.extend(r?);
-    }
-    Ok(out)
-}
-
-/// Threshold factors the calibration tries on the training recordings.
-const SWEEP: &[f32] = &[0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2];
-
-/// Events as the evaluation sees them: label and decision time.
-fn detections(ev: &BTreeMap<String, Vec<SpotEvent>>) -> BTreeMap<String, Vec<Detection>> {
-    ev.iter()
-        .map(|(f, v)| {
-            let d = v
-                .iter()
-                .map(|e| Detection {
-                    label: e.label.clone(),
-                    time_s: e.decided_s,
-                })
-                .collect();
-            (f.clone(), d)
         })
         .collect()
 }
@@ -191,28 +141,29 @@ pub fn run(a: &EvalSpotArgs) -> Result<u8, Error> {
     let read = a.read.with_kinect_default();
     let cfg = matcher_config(&a.matching, fps)?;
     let spring = cfg.metric == morphmatch_core::matcher::Metric::Spring;
-    let base = WithThresholds::scaled(&pack, a.matching.threshold_scale);
-    let mut calibrated: Option<(f32, Vec<(f32, f64)>)> = None;
-    let mut set = base;
+    let mut calibrated: Option<Sweep> = None;
+    let mut set = WithThresholds::scaled(&pack, a.matching.threshold_scale);
     if !a.train.is_empty() {
-        let train = streams(&a.train, &a.train_sequences);
-        let mut sweep = Vec::new();
-        for &f in SWEEP {
-            let cand = WithThresholds::scaled(&pack, a.matching.threshold_scale * f);
-            let ev = spot_all(&cand, &names, fps, cfg, &read, &train)?;
-            let f1 = score(&truth, &detections(&ev), a.tolerance).macro_prf().2;
-            sweep.push((f, f1));
-        }
-        let (f, _) =
-            sweep.iter().copied().fold(
-                (1.0, f64::NEG_INFINITY),
-                |b, x| if x.1 > b.1 { x } else { b },
-            );
-        set = WithThresholds::scaled(&pack, a.matching.threshold_scale * f);
-        calibrated = Some((f, sweep));
+        let train = recordings(
+            &pack,
+            &names,
+            fps,
+            &read,
+            &streams(&a.train, &a.train_sequences),
+        )?;
+        let sw = sweep(
+            &pack,
+            a.matching.threshold_scale,
+            cfg,
+            &train,
+            &truth,
+            a.tolerance,
+        )?;
+        set = WithThresholds::scaled(&pack, a.matching.threshold_scale * sw.factor);
+        calibrated = Some(sw);
     }
-    let test = streams(&a.files, &a.sequences);
-    let events = spot_all(&set, &names, fps, cfg, &read, &test)?;
+    let test = recordings(&pack, &names, fps, &read, &streams(&a.files, &a.sequences))?;
+    let events = spot_all(&set, cfg, &test)?;
     let sc = score(&truth, &detections(&events), a.tolerance);
     let thresholds: Vec<(String, f32)> = (0..set.count())
         .map(|k| {
@@ -241,14 +192,11 @@ pub fn run(a: &EvalSpotArgs) -> Result<u8, Error> {
     Ok(EXIT_OK)
 }
 
-/// The calibration: the factor chosen, and the training macro F1 of every factor.
-type Calibrated = (f32, Vec<(f32, f64)>);
-
 fn report_json(
     sc: &SpotScore,
     a: &EvalSpotArgs,
     th: &[(String, f32)],
-    cal: Option<&Calibrated>,
+    cal: Option<&Sweep>,
 ) -> serde_json::Value {
     let (p, r, f) = sc.macro_prf();
     let lat = sc.latencies();
@@ -266,9 +214,9 @@ fn report_json(
         "metric": format!("{:?}", a.matching.metric).to_lowercase(),
         "tolerance_s": a.tolerance,
         "compete": !a.matching.no_compete,
-        "calibration": cal.map(|(f, sw)| serde_json::json!({
-            "factor": f,
-            "train_macro_f1": sw.iter().map(|(f, v)| serde_json::json!({"factor": f, "f1": v})).collect::<Vec<_>>(),
+        "calibration": cal.map(|sw| serde_json::json!({
+            "factor": sw.factor,
+            "train_macro_f1": sw.points.iter().map(|(f, v)| serde_json::json!({"factor": f, "f1": v})).collect::<Vec<_>>(),
         })),
         "macro": {"precision": p, "recall": r, "f1": f},
         "latency_s": {"median": quantile(&lat, 0.5), "p90": quantile(&lat, 0.9), "n": lat.len()},
@@ -282,7 +230,7 @@ fn print_report(
     sc: &SpotScore,
     a: &EvalSpotArgs,
     th: &[(String, f32)],
-    cal: Option<&Calibrated>,
+    cal: Option<&Sweep>,
     pack: &Path,
 ) -> io::Result<()> {
     writeln!(
@@ -293,7 +241,7 @@ fn print_report(
         a.tolerance,
         if a.matching.no_compete { "off" } else { "on" },
         match cal {
-            Some((f, _)) => format!("the pack's x {f} (calibrated on --train)"),
+            Some(sw) => format!("the pack's x {} (calibrated on --train)", sw.factor),
             None => "from the pack".into(),
         }
     )?;
@@ -325,8 +273,12 @@ fn print_report(
         quantile(&lat, 0.9),
         lat.len()
     )?;
-    if let Some((_, sweep)) = cal {
-        let line: Vec<String> = sweep.iter().map(|(f, v)| format!("x{f}: {v:.3}")).collect();
+    if let Some(sw) = cal {
+        let line: Vec<String> = sw
+            .points
+            .iter()
+            .map(|(f, v)| format!("x{f}: {v:.3}"))
+            .collect();
         writeln!(w, "train f1     {}", line.join("  "))?;
         let line: Vec<String> = th.iter().map(|(l, t)| format!("{l}={t:.4}")).collect();
         writeln!(w, "thresholds   {}", line.join(" "))?;

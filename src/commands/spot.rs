@@ -104,6 +104,19 @@ pub struct MatchArgs {
     pub batch: bool,
 }
 
+impl Default for MatchArgs {
+    /// The flags' own defaults, as `spot` with none of them given (read from clap, so they
+    /// cannot drift from the attributes above).
+    fn default() -> Self {
+        #[derive(clap::Parser)]
+        struct Only {
+            #[command(flatten)]
+            m: MatchArgs,
+        }
+        <Only as clap::Parser>::parse_from(["morphmatch"]).m
+    }
+}
+
 fn nonneg(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),

@@ -8,17 +8,21 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 use morphmatch_core::emd::DEFAULT_LAMBDA;
+use morphmatch_core::matcher::Metric;
 use morphmatch_core::motion::JointKind;
 use morphmatch_core::pack::{validate, Pack};
 use morphmatch_core::simplify::DEFAULT_EPSILON;
 use morphmatch_core::Feature;
 
+use super::spot::{conform, matcher_config, MatchArgs};
 use super::ReadArgs;
+use crate::calibrate::{self, Sweep};
 use crate::cli::{Error, EXIT_OK};
 use crate::manifest;
+use crate::motion::Clip;
 use crate::templates::{
-    build, cut_around, kind_name, label_runs, read_truth, Built, Calibration, Example, Settings,
-    TemplateReport, LINEAR_EPSILON, LINEAR_LAMBDA, MAX_TEMPLATES,
+    build, cut_around, emit, kind_name, label_runs, read_truth, Built, Calibration, Example,
+    Settings, TemplateReport, LINEAR_EPSILON, LINEAR_LAMBDA, MAX_TEMPLATES,
 };
 use crate::weights::{self, Weighting};
 
@@ -71,6 +75,18 @@ pub struct BuildArgs {
     /// The pack to write.
     #[arg(short, long, value_name = "PACK")]
     pub output: PathBuf,
+
+    /// Keep the example-based thresholds (with --truth): no calibration on the recordings.
+    ///
+    /// By default, with --truth, every threshold is multiplied by the factor that gives the
+    /// best macro F1 when the recordings no template was cut from are spotted (EMD and SPRING
+    /// apart; README, "Spotting").
+    #[arg(long)]
+    pub no_calibrate: bool,
+
+    /// Seconds an event may be from its truth point, for the calibration.
+    #[arg(long, value_name = "SECONDS", default_value_t = 1.0, value_parser = nonneg_f64)]
+    pub tolerance: f64,
 
     /// Templates per label: the medoid, or N representatives by greedy k-medoids.
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
@@ -202,10 +218,15 @@ fn file_name(p: &Path) -> String {
     )
 }
 
-/// The examples of `templates build`, from a manifest or from truth points.
-pub fn examples(a: &BuildArgs) -> Result<Vec<Example>, Error> {
+/// A whole recording read by `templates build --truth`, by file name.
+pub type Recording = (String, Clip);
+
+/// The examples of `templates build`, from a manifest or from truth points, and (with truth
+/// points) the recordings they were cut from.
+pub fn examples(a: &BuildArgs) -> Result<(Vec<Example>, Vec<Recording>), Error> {
     let read = a.read.with_kinect_default();
     let mut out = Vec::new();
+    let mut recordings = Vec::new();
     if let Some(m) = &a.manifest {
         if !a.files.is_empty() {
             return Err(Error::new(
@@ -234,7 +255,7 @@ pub fn examples(a: &BuildArgs) -> Result<Vec<Example>, Error> {
                 clip,
             });
         }
-        return Ok(out);
+        return Ok((out, recordings));
     }
     let Some(truth_path) = &a.truth else {
         return Err(Error::new("give --manifest or --truth"));
@@ -270,6 +291,7 @@ pub fn examples(a: &BuildArgs) -> Result<Vec<Example>, Error> {
                 clip: ex,
             });
         }
+        recordings.push((base, clip));
     }
     if out.is_empty() {
         return Err(Error::new(format!(
@@ -277,11 +299,53 @@ pub fn examples(a: &BuildArgs) -> Result<Vec<Example>, Error> {
             truth_path.display()
         )));
     }
-    Ok(out)
+    Ok((out, recordings))
+}
+
+/// The recordings no template was cut from, in the pack's joint order and frame rate.
+fn held_out(built: &Built, recordings: Vec<Recording>) -> Result<Vec<calibrate::Recording>, Error> {
+    let sources: Vec<&str> = built
+        .templates
+        .iter()
+        .map(|t| t.example.split(':').next().unwrap_or(""))
+        .collect();
+    let set = &built.set;
+    recordings
+        .into_iter()
+        .filter(|(name, _)| !sources.contains(&name.as_str()))
+        .map(|(name, clip)| {
+            let clip =
+                conform(&clip, set, &set.names, set.fps).map_err(|e| e.context(name.clone()))?;
+            Ok(calibrate::Recording { name, clip })
+        })
+        .collect()
+}
+
+/// Scale the pack's thresholds by the factors that spot `held` best (EMD and SPRING apart); the
+/// thresholds given by `--threshold` stay as they are, and the report keeps the example-based
+/// thresholds its separation figures are about. Returns the two sweeps.
+fn calibrate_built(
+    built: &mut Built,
+    held: &[calibrate::Recording],
+    truth: &[crate::spot_eval::TruthPoint],
+    tolerance: f64,
+) -> Result<(Sweep, Sweep), Error> {
+    let mut cfg = matcher_config(&MatchArgs::default(), built.set.fps)?;
+    let emd = calibrate::sweep(&built.set, 1.0, cfg, held, truth, tolerance)?;
+    cfg.metric = Metric::Spring;
+    let spring = calibrate::sweep(&built.set, 1.0, cfg, held, truth, tolerance)?;
+    for (t, rep) in built.set.templates.iter_mut().zip(&built.templates) {
+        if !rep.emd.overridden {
+            t.threshold *= emd.factor;
+        }
+        t.spring_threshold *= spring.factor;
+    }
+    built.bytes = emit(&built.set)?;
+    Ok((emd, spring))
 }
 
 fn run_build(a: &BuildArgs) -> Result<u8, Error> {
-    let ex = examples(a)?;
+    let (ex, recordings) = examples(a)?;
     let first = &ex[0].clip;
     let all_linear = first.kinds().iter().all(|&k| k == JointKind::Linear);
     let epsilon = a.epsilon.unwrap_or(if all_linear {
@@ -309,15 +373,34 @@ fn run_build(a: &BuildArgs) -> Result<u8, Error> {
         overrides: a.threshold.iter().cloned().collect::<BTreeMap<_, _>>(),
         weights: w,
     };
-    let built = build(&ex, &settings)?;
+    let mut built = build(&ex, &settings)?;
+    let mut calibration = None;
+    if let (Some(truth_path), false) = (&a.truth, a.no_calibrate) {
+        let held = held_out(&built, recordings)?;
+        let truth = crate::spot_eval::read_truth(truth_path)?;
+        if held.iter().any(|r| truth.iter().any(|p| p.file == r.name)) {
+            calibration = Some((
+                held.len(),
+                calibrate_built(&mut built, &held, &truth, a.tolerance)?,
+            ));
+        } else {
+            eprintln!(
+                "morphmatch: every recording gave a template: thresholds not calibrated (give recordings beyond the templates' to calibrate)"
+            );
+        }
+    }
     std::fs::write(&a.output, &built.bytes)
         .map_err(|e| Error::new(e).context(a.output.display().to_string()))?;
     let stdout = io::stdout();
     let mut out = io::BufWriter::new(stdout.lock());
     if a.json {
-        writeln!(out, "{}", build_json(&built, &settings, &a.output))?;
+        writeln!(
+            out,
+            "{}",
+            build_json(&built, &settings, &a.output, calibration.as_ref())
+        )?;
     } else {
-        print_build(&mut out, &built, &settings, &a.output)?;
+        print_build(&mut out, &built, &settings, &a.output, calibration.as_ref())?;
     }
     out.flush()?;
     Ok(EXIT_OK)
@@ -342,8 +425,21 @@ fn cal_json(c: &Calibration) -> serde_json::Value {
     })
 }
 
-fn build_json(b: &Built, s: &Settings, path: &Path) -> serde_json::Value {
+/// The calibration of a build: held-out recordings, then the EMD and SPRING sweeps.
+type Calibrated = (usize, (Sweep, Sweep));
+
+fn sweep_json(sw: &Sweep) -> serde_json::Value {
     serde_json::json!({
+        "factor": sw.factor,
+        "macro_f1": sw.points.iter().map(|(f, v)| serde_json::json!({"factor": f, "f1": v})).collect::<Vec<_>>(),
+    })
+}
+
+fn build_json(b: &Built, s: &Settings, path: &Path, cal: Option<&Calibrated>) -> serde_json::Value {
+    serde_json::json!({
+        "calibration": cal.map(|(n, (e, sp))| serde_json::json!({
+            "recordings": n, "emd": sweep_json(e), "spring": sweep_json(sp),
+        })),
         "pack": path.display().to_string(),
         "bytes": b.bytes.len(),
         "examples": b.examples,
@@ -352,19 +448,27 @@ fn build_json(b: &Built, s: &Settings, path: &Path) -> serde_json::Value {
         "lambda": s.lambda,
         "k": s.k,
         "spring_metric": "spring",
-        "templates": b.templates.iter().map(|t| serde_json::json!({
+        "templates": b.templates.iter().enumerate().map(|(i, t)| serde_json::json!({
             "label": t.label,
             "example": t.example,
             "label_examples": t.label_examples,
             "frames": t.frames,
             "key_points": t.key_points.iter().sum::<usize>(),
+            "pack_threshold": b.set.templates[i].threshold,
+            "pack_spring_threshold": b.set.templates[i].spring_threshold,
             "emd": cal_json(&t.emd),
             "spring": cal_json(&t.spring),
         })).collect::<Vec<_>>(),
     })
 }
 
-fn print_build(out: &mut impl Write, b: &Built, s: &Settings, path: &Path) -> io::Result<()> {
+fn print_build(
+    out: &mut impl Write,
+    b: &Built,
+    s: &Settings,
+    path: &Path,
+    cal: Option<&Calibrated>,
+) -> io::Result<()> {
     writeln!(
         out,
         "{}: {} templates from {} examples, {} bytes (fps {:.2}, epsilon {}, lambda {}, threshold = mean + {} sd of within)",
@@ -440,7 +544,32 @@ fn print_build(out: &mut impl Write, b: &Built, s: &Settings, path: &Path) -> io
             mean(&|c| c.auc)
         )?;
     }
-    writeln!(out, "(* = --threshold)")
+    writeln!(out, "(* = --threshold)")?;
+    if let Some((n, (emd, spring))) = cal {
+        writeln!(
+            out,
+            "calibrated on the {n} recordings no template came from (macro F1 of the matcher at each threshold factor):"
+        )?;
+        for (metric, sw) in [("EMD", emd), ("SPRING", spring)] {
+            let line: Vec<String> = sw
+                .points
+                .iter()
+                .map(|(f, v)| format!("x{f} {v:.3}"))
+                .collect();
+            writeln!(
+                out,
+                "  {metric:<6} x{} (F1 {:.3}): {}",
+                sw.factor,
+                sw.best_f1(),
+                line.join("  ")
+            )?;
+        }
+        writeln!(
+            out,
+            "the pack holds the thresholds above times these factors (--no-calibrate: as they are)"
+        )?;
+    }
+    Ok(())
 }
 
 fn run_show(a: &ShowArgs) -> Result<u8, Error> {

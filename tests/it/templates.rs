@@ -177,6 +177,91 @@ fn build_from_msrc12_action_points_of_two_recordings() {
 }
 
 #[test]
+fn build_calibrates_on_the_recordings_no_template_came_from() {
+    let dir = shared("msrc12/data");
+    let files = [
+        "P1_1_1_p06.csv",
+        "P1_1_2_p06.csv",
+        "P2_2_1_p05.csv",
+        "P2_2_2_p05.csv",
+    ];
+    let build = |pack: &Path, extra: &[&str]| {
+        let mut c = bin();
+        c.args(["templates", "build", "--json", "--layout", "kinect20"])
+            .args(extra)
+            .arg("--truth")
+            .arg(shared("msrc12/truth.csv"))
+            .args(files.iter().map(|f| dir.join(f)))
+            .arg("-o")
+            .arg(pack);
+        json(&c.output().unwrap())
+    };
+    let show = |pack: &Path| {
+        json(
+            &bin()
+                .args(["templates", "show", "--json"])
+                .arg(pack)
+                .output()
+                .unwrap(),
+        )
+    };
+    let pack = tmp("calibrated.mmpk");
+    let built = build(&pack, &[]);
+    let cal = &built["calibration"];
+    // Two templates from two of the four recordings: the other two are held out.
+    assert_eq!(cal["recordings"].as_u64(), Some(2), "{built}");
+    let shown = show(&pack);
+    for (metric, field, pack_field) in [
+        ("emd", "emd", "threshold"),
+        ("spring", "spring", "spring_threshold"),
+    ] {
+        let f = cal[metric]["factor"].as_f64().unwrap() as f32;
+        let sweep = cal[metric]["macro_f1"].as_array().unwrap();
+        assert_eq!(sweep.len(), morphmatch::calibrate::SWEEP.len());
+        assert!(morphmatch::calibrate::SWEEP.contains(&f), "{cal}");
+        // The chosen factor has the best F1 of the sweep.
+        let best = sweep
+            .iter()
+            .map(|p| p["f1"].as_f64().unwrap())
+            .fold(0.0, f64::max);
+        let chosen = sweep
+            .iter()
+            .find(|p| p["factor"].as_f64().unwrap() as f32 == f)
+            .unwrap();
+        assert!(
+            best == 0.0 || chosen["f1"].as_f64().unwrap() == best,
+            "{cal}"
+        );
+        for (t, s) in built["templates"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(shown["templates"].as_array().unwrap())
+        {
+            let example = t[field]["threshold"].as_f64().unwrap() as f32;
+            let in_pack = s[pack_field].as_f64().unwrap() as f32;
+            assert_eq!(in_pack, example * f, "{metric}: {t} {s}");
+        }
+    }
+    // --no-calibrate: the pack holds the example-based thresholds.
+    let plain = tmp("uncalibrated.mmpk");
+    let built = build(&plain, &["--no-calibrate"]);
+    assert!(built["calibration"].is_null(), "{built}");
+    let shown = show(&plain);
+    for (t, s) in built["templates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(shown["templates"].as_array().unwrap())
+    {
+        assert_eq!(
+            s["threshold"].as_f64().unwrap() as f32,
+            t["emd"]["threshold"].as_f64().unwrap() as f32
+        );
+    }
+}
+
+#[test]
 fn a_corrupted_pack_is_a_clear_error() {
     let pack = tmp("corrupt.mmpk");
     ok(&bin()

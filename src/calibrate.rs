@@ -1,0 +1,167 @@
+//! Threshold calibration on recordings: one factor for every template's threshold, chosen by the
+//! macro F1 of the real matcher on recordings with truth (README, "Spotting").
+//!
+//! A template's threshold from its examples (`mean + k σ` of its within-label distances) is set
+//! on the cut examples, one window each. A stream is searched over every window, scale and
+//! offset, so every template finds closer windows in it than in cut examples, and the competition
+//! between templates changes which events survive. The factor that scales all thresholds is
+//! therefore chosen where it matters: each factor of [`SWEEP`] multiplies the thresholds, the
+//! recordings are spotted with the core's matcher (competition and all, as `spot` runs it), the
+//! events are scored against the truth ([`crate::spot_eval`]), and the factor of the best macro F1
+//! wins (the smaller factor on a tie: fewer false alarms).
+//!
+//! The recordings must not be those the templates were cut from: a template is at distance 0
+//! from its own example, which makes tight thresholds look right (`templates build` calibrates on
+//! the recordings no template came from; `eval-spot --train` on the files it is given).
+
+use std::collections::BTreeMap;
+
+use morphmatch_core::matcher::{MatcherConfig, Templates};
+
+use crate::cli::Error;
+use crate::motion::Clip;
+use crate::spot_eval::{score, Detection, TruthPoint};
+use crate::spotting::{new_matcher, replay, SpotEvent, WithThresholds};
+
+/// The threshold factors tried.
+pub const SWEEP: &[f32] = &[0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2];
+
+/// A recording to spot: its name in the truth file and its clip, already in the templates'
+/// joint order and frame rate (`commands::spot::conform`).
+#[derive(Debug, Clone)]
+pub struct Recording {
+    /// The name truth points use (the file name, or `name#seq`).
+    pub name: String,
+    /// The frames.
+    pub clip: Clip,
+}
+
+/// What a sweep found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// The factor chosen.
+    pub factor: f32,
+    /// Every factor tried with its macro F1 on the recordings.
+    pub points: Vec<(f32, f64)>,
+}
+
+impl Sweep {
+    /// The macro F1 of the chosen factor.
+    pub fn best_f1(&self) -> f64 {
+        self.points
+            .iter()
+            .find(|p| p.0 == self.factor)
+            .map_or(0.0, |p| p.1)
+    }
+}
+
+/// Events per recording name, as a worker returns them.
+type Spotted = Vec<(String, Vec<SpotEvent>)>;
+
+/// Spot every recording with `set` and `cfg` (two at a time); events per recording name.
+///
+/// # Errors
+/// A matcher error of the core, with the recording's name.
+pub fn spot_all<T: Templates + Sync>(
+    set: &T,
+    cfg: MatcherConfig,
+    recordings: &[Recording],
+) -> Result<BTreeMap<String, Vec<SpotEvent>>, Error> {
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(2);
+    let chunk = recordings.len().div_ceil(workers).max(1);
+    let results: Vec<Result<Spotted, Error>> = std::thread::scope(|s| {
+        let hs: Vec<_> = recordings
+            .chunks(chunk)
+            .map(|part| {
+                s.spawn(move || {
+                    part.iter()
+                        .map(|r| {
+                            let mut m = new_matcher(set, cfg).map_err(Error::new)?;
+                            let rep = replay(&mut m, &r.clip)
+                                .map_err(|e| Error::new(e).context(r.name.clone()))?;
+                            Ok((r.name.clone(), rep.events))
+                        })
+                        .collect()
+                })
+            })
+            .collect();
+        hs.into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(Error::new("a spotting worker panicked")))
+            })
+            .collect()
+    });
+    let mut out = BTreeMap::new();
+    for r in results {
+        out.extend(r?);
+    }
+    Ok(out)
+}
+
+/// Events as the evaluation sees them: label and decision time.
+pub fn detections(ev: &BTreeMap<String, Vec<SpotEvent>>) -> BTreeMap<String, Vec<Detection>> {
+    ev.iter()
+        .map(|(f, v)| {
+            let d = v
+                .iter()
+                .map(|e| Detection {
+                    label: e.label.clone(),
+                    time_s: e.decided_s,
+                })
+                .collect();
+            (f.clone(), d)
+        })
+        .collect()
+}
+
+/// Try every factor of [`SWEEP`] (times `base`) on `recordings` and keep the best.
+///
+/// # Errors
+/// As [`spot_all`].
+pub fn sweep<T: Templates + Sync>(
+    set: &T,
+    base: f32,
+    cfg: MatcherConfig,
+    recordings: &[Recording],
+    truth: &[TruthPoint],
+    tolerance: f64,
+) -> Result<Sweep, Error> {
+    let mut points = Vec::with_capacity(SWEEP.len());
+    for &f in SWEEP {
+        let cand = WithThresholds::scaled(set, base * f);
+        let ev = spot_all(&cand, cfg, recordings)?;
+        let f1 = score(truth, &detections(&ev), tolerance).macro_prf().2;
+        points.push((f, f1));
+    }
+    let factor = best(&points);
+    Ok(Sweep { factor, points })
+}
+
+/// The factor of the highest F1, the smallest on a tie; 1 (the thresholds as they are) when no
+/// factor found a true positive or nothing was tried.
+fn best(points: &[(f32, f64)]) -> f32 {
+    points
+        .iter()
+        .copied()
+        .fold(None, |b: Option<(f32, f64)>, x| match b {
+            Some(b) if b.1 >= x.1 => Some(b),
+            _ => Some(x),
+        })
+        .filter(|b| b.1 > 0.0)
+        .map_or(1.0, |b| b.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn best_takes_the_highest_then_the_smallest() {
+        assert_eq!(best(&[(0.5, 0.2), (0.7, 0.4), (0.9, 0.4), (1.0, 0.1)]), 0.7);
+        assert_eq!(best(&[]), 1.0);
+        assert_eq!(best(&[(0.3, 0.0), (0.4, 0.0)]), 1.0);
+    }
+}

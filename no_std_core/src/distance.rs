@@ -216,6 +216,52 @@ pub fn motion_distance<const N: usize>(
     grounds: &[Ground],
     bound: f32,
 ) -> Result<Distance, DistanceError> {
+    distance_with(solver, a, b, weights, grounds, bound, |k| {
+        centroid_bound(a[k], b[k], &grounds[k])
+    })
+}
+
+/// [`motion_distance`] with the per-joint lower bounds given: `lower[k]` must be at most joint
+/// k's EMD (unweighted), as [`Centroid::bound`] of the two sets' centroids is. A caller that
+/// keeps centroids (the streaming matcher: a window's are shared by every template, a
+/// template's are computed once) saves computing them twice per call. A NaN bound counts as 0.
+/// The result is [`motion_distance`]'s when the bounds are its own.
+///
+/// # Errors
+/// As [`motion_distance`]; [`DistanceError::JointCountMismatch`] also when `lower` has another
+/// length.
+pub fn motion_distance_with_bounds<const N: usize>(
+    solver: &mut EmdSolver<N>,
+    a: &[&[Feature]],
+    b: &[&[Feature]],
+    weights: &[f32],
+    grounds: &[Ground],
+    bound: f32,
+    lower: &[f32],
+) -> Result<Distance, DistanceError> {
+    if lower.len() != a.len() {
+        return Err(DistanceError::JointCountMismatch);
+    }
+    distance_with(solver, a, b, weights, grounds, bound, |k| {
+        let l = lower[k];
+        if l.is_nan() {
+            0.0
+        } else {
+            l
+        }
+    })
+}
+
+/// The motion distance with `joint_bound(k)` as joint k's (unweighted) lower bound.
+fn distance_with<const N: usize>(
+    solver: &mut EmdSolver<N>,
+    a: &[&[Feature]],
+    b: &[&[Feature]],
+    weights: &[f32],
+    grounds: &[Ground],
+    bound: f32,
+    joint_bound: impl Fn(usize) -> f32,
+) -> Result<Distance, DistanceError> {
     let j = a.len();
     if j == 0 {
         return Err(DistanceError::NoJoints);
@@ -230,7 +276,7 @@ pub fn motion_distance<const N: usize>(
         return Err(DistanceError::BadBound);
     }
     let abandoning = bound < f32::INFINITY;
-    let lb = |k: usize| weights[k] * centroid_bound(a[k], b[k], &grounds[k]);
+    let lb = |k: usize| weights[k] * joint_bound(k);
     // Lower bounds of the joints not computed yet.
     let mut rest = 0.0f32;
     if abandoning {

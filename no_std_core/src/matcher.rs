@@ -47,7 +47,7 @@
 //! [`Templates`] trait (a zero-copy pack in flash, say) and decoded into a scratch buffer one at a
 //! time. Nothing allocates; no input panics: a bad frame is an error and is ignored.
 
-use crate::distance::{motion_distance, Centroid, Distance};
+use crate::distance::{motion_distance_with_bounds, Centroid, Distance};
 use crate::dtw::FrameMetric;
 use crate::emd::{EmdSolver, Ground};
 use crate::error::{Capacity, StreamError};
@@ -731,11 +731,13 @@ impl<
                 }
                 self.stats.windows += 1;
                 let bound = templates.threshold(k).min(self.best[k].0);
-                let lb: f32 = (0..n)
-                    .map(|j| {
-                        self.weights[j] * self.win_centroids[j].bound(&self.tpl_centroids[k][j])
-                    })
-                    .sum();
+                // Per joint bounds, kept for the distance's own abandoning (no second pass).
+                let mut lower = [0.0f32; J];
+                let mut lb = 0.0f32;
+                for j in 0..n {
+                    lower[j] = self.win_centroids[j].bound(&self.tpl_centroids[k][j]);
+                    lb += self.weights[j] * lower[j];
+                }
                 if lb > bound {
                     self.stats.abandoned += 1;
                     continue;
@@ -745,13 +747,14 @@ impl<
                     core::array::from_fn(|j| &self.win[j][..self.win_len[j]]);
                 let tpl: [&[Feature]; J] =
                     core::array::from_fn(|j| &self.tpl[j][..self.tpl_len[j]]);
-                match motion_distance(
+                match motion_distance_with_bounds(
                     &mut self.solver,
                     &win[..n],
                     &tpl[..n],
                     &self.weights[..n],
                     &self.grounds[..n],
                     bound,
+                    &lower[..n],
                 )
                 .map_err(StreamError::Distance)?
                 {

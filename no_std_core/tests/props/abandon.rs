@@ -137,3 +137,38 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// Given the centroid bounds it would compute itself, `motion_distance_with_bounds` (the
+    /// matcher's path: centroids kept per window and template) answers exactly as
+    /// `motion_distance`, abandoned or not, bit for bit.
+    #[test]
+    fn given_bounds_equal_computed_bounds(p in pair(), rule in bound_rule()) {
+        use morphmatch_core::distance::{centroid_bound, motion_distance_with_bounds};
+        let d = match run(&p, f32::INFINITY) {
+            Ok(Distance::Exact(d)) => d,
+            other => return Err(TestCaseError::fail(format!("infinite bound gave {other:?}"))),
+        };
+        let bound = match rule {
+            BoundRule::Scaled(f) => d * f,
+            BoundRule::Exact => d,
+            BoundRule::JustBelow => if d > 0.0 { f32::from_bits(d.to_bits() - 1) } else { -f32::MIN_POSITIVE },
+            BoundRule::Partial(k) => terms(&p)?.iter().take(k).sum::<f64>() as f32,
+            BoundRule::Negative => -1.0 - d,
+        };
+        let a: Vec<&[Feature]> = p.a.iter().map(|s| &s[..]).collect();
+        let b: Vec<&[Feature]> = p.b.iter().map(|s| &s[..]).collect();
+        let lower: Vec<f32> = (0..a.len()).map(|k| centroid_bound(a[k], b[k], &p.grounds[k])).collect();
+        let given = SOLVER.with(|s| {
+            motion_distance_with_bounds(&mut **s.borrow_mut(), &a, &b, &p.weights, &p.grounds, bound, &lower)
+        });
+        prop_assert_eq!(format!("{:?}", given), format!("{:?}", run(&p, bound)));
+        // A wrong length is an error, not a panic.
+        let short = SOLVER.with(|s| {
+            motion_distance_with_bounds(&mut **s.borrow_mut(), &a, &b, &p.weights, &p.grounds, bound, &lower[1..])
+        });
+        prop_assert!(short.is_err());
+    }
+}

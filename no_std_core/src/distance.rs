@@ -171,6 +171,52 @@ impl Centroid {
     }
 }
 
+/// A lower bound of the EMD from time alone: `lambda` times the 1-D Wasserstein distance between
+/// the two sets' time marginals (the ground distance is at least `lambda |dt|`, so every flow
+/// costs at least that much). Sets are sorted by `t`, as features are (unsorted sets give a
+/// number that is no bound); O(n + m). Non-finite or massless input gives 0, always valid.
+pub fn time_bound(a: &[Feature], b: &[Feature], lambda: f32) -> f32 {
+    let (ta, tb) = (
+        a.iter().map(|f| f.m).sum::<f32>(),
+        b.iter().map(|f| f.m).sum::<f32>(),
+    );
+    let finite_t = a.iter().chain(b).all(|f| f.t.is_finite());
+    if !(finite_t && ta > 0.0 && tb > 0.0 && ta.is_finite() && tb.is_finite() && lambda.is_finite())
+    {
+        return 0.0;
+    }
+    let (mut i, mut j) = (0, 0);
+    let (mut fa, mut fb) = (0.0f32, 0.0f32);
+    let mut t = f32::NAN;
+    let mut area = 0.0f32;
+    while i < a.len() || j < b.len() {
+        let next = match (a.get(i), b.get(j)) {
+            (Some(x), Some(y)) => x.t.min(y.t),
+            (Some(x), None) => x.t,
+            (None, Some(y)) => y.t,
+            (None, None) => break,
+        };
+        if t.is_finite() {
+            area += (fa - fb).abs() * (next - t);
+        }
+        t = next;
+        while i < a.len() && a[i].t <= t {
+            fa += a[i].m / ta;
+            i += 1;
+        }
+        while j < b.len() && b[j].t <= t {
+            fb += b[j].m / tb;
+            j += 1;
+        }
+    }
+    let v = lambda * area * (1.0 - 1e-5);
+    if v.is_finite() && v > 0.0 {
+        v
+    } else {
+        0.0
+    }
+}
+
 /// The centroid lower bound of `EMD(a, b)` under `g`; see the [module docs](self).
 ///
 /// ```

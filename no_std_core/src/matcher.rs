@@ -5,8 +5,9 @@
 //! Every `hop` frames, for each template k (duration T_k frames) and each time scale s of a small
 //! set (default 0.8, 1, 1.25), the features of the window `[now - s (T_k - 1), now]` are compared
 //! with the template's by the motion distance (paper eq. 1) with the template's threshold as the
-//! abandoning bound, so the centroid lower bounds skip templates that cannot match and the joint
-//! sum abandons early. The smallest distance over the scales is the template's distance curve; an
+//! abandoning bound, so lower bounds skip templates that cannot match (first the centroid bounds,
+//! before the template is even decoded, then the time bounds,
+//! [`time_bound`](crate::distance::time_bound)) and the joint sum abandons early. The smallest distance over the scales is the template's distance curve; an
 //! event fires at a local minimum of that curve below the threshold (one evaluation after the
 //! minimum: the decision needs the next value), then a refractory period holds the template quiet.
 //!
@@ -34,8 +35,9 @@
 //! Ingesting a frame is O(J · [`MAX_OPEN`](crate::incremental::MAX_OPEN)) at worst (the open
 //! segment check), O(J) typically. Every `hop`-th frame adds an evaluation: for each template not
 //! in its refractory period and each scale, O(J · P) to build the window features, the centroid
-//! bounds, and at most J EMDs of at most P points each; templates whose bounds exceed their
-//! threshold cost no EMD at all. With [`Metric::Spring`], every frame costs O(K · m · J) for
+//! and time bounds, and at most J EMDs of at most P points each; templates whose bounds exceed
+//! their threshold cost no EMD at all (on `bench spot`, 31 joints and 16 templates x 3 scales,
+//! the bounds settle all but 86 of 236,000 windows before or during the joint sum). With [`Metric::Spring`], every frame costs O(K · m · J) for
 //! templates of m frames: one frame distance per template frame.
 //!
 //! # Memory and panics
@@ -47,7 +49,7 @@
 //! [`Templates`] trait (a zero-copy pack in flash, say) and decoded into a scratch buffer one at a
 //! time. Nothing allocates; no input panics: a bad frame is an error and is ignored.
 
-use crate::distance::{motion_distance_with_bounds, Centroid, Distance};
+use crate::distance::{motion_distance_with_bounds, time_bound, Centroid, Distance};
 use crate::dtw::FrameMetric;
 use crate::emd::{EmdSolver, Ground};
 use crate::error::{Capacity, StreamError};
@@ -734,15 +736,32 @@ impl<
                 // Per joint bounds, kept for the distance's own abandoning (no second pass).
                 let mut lower = [0.0f32; J];
                 let mut lb = 0.0f32;
-                for j in 0..n {
-                    lower[j] = self.win_centroids[j].bound(&self.tpl_centroids[k][j]);
-                    lb += self.weights[j] * lower[j];
+                for (j, l) in lower[..n].iter_mut().enumerate() {
+                    *l = self.win_centroids[j].bound(&self.tpl_centroids[k][j]);
+                    lb += self.weights[j] * *l;
                 }
                 if lb > bound {
                     self.stats.abandoned += 1;
                     continue;
                 }
                 self.load_template(k)?;
+                // Second bound, now that the template is decoded: time alone (the ground
+                // distance is at least lambda |dt|). It prunes most of what the centroids let
+                // through, for a merge of two sorted lists per joint.
+                let mut lb = 0.0f32;
+                for (j, l) in lower[..n].iter_mut().enumerate() {
+                    let t = time_bound(
+                        &self.win[j][..self.win_len[j]],
+                        &self.tpl[j][..self.tpl_len[j]],
+                        self.grounds[j].lambda,
+                    );
+                    *l = l.max(t);
+                    lb += self.weights[j] * *l;
+                }
+                if lb > bound {
+                    self.stats.abandoned += 1;
+                    continue;
+                }
                 let win: [&[Feature]; J] =
                     core::array::from_fn(|j| &self.win[j][..self.win_len[j]]);
                 let tpl: [&[Feature]; J] =

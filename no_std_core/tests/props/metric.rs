@@ -178,6 +178,72 @@ proptest! {
     }
 }
 
+/// `lambda` times the 1-D Wasserstein distance between the time marginals, in f64: the area
+/// between the two cumulative mass curves.
+fn time_w1(a: &[Feature], b: &[Feature], lambda: f32) -> f64 {
+    let (ta, tb) = (
+        a.iter().map(|f| f64::from(f.m)).sum::<f64>(),
+        b.iter().map(|f| f64::from(f.m)).sum::<f64>(),
+    );
+    let mut ts: Vec<f64> = a.iter().chain(b).map(|f| f64::from(f.t)).collect();
+    ts.sort_by(f64::total_cmp);
+    let cdf = |s: &[Feature], total: f64, t: f64| {
+        s.iter()
+            .filter(|f| f64::from(f.t) <= t)
+            .map(|f| f64::from(f.m))
+            .sum::<f64>()
+            / total
+    };
+    let mut area = 0.0;
+    for w in ts.windows(2) {
+        area += (cdf(a, ta, w[0]) - cdf(b, tb, w[0])).abs() * (w[1] - w[0]);
+    }
+    f64::from(lambda) * area
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// The time bound (the matcher's second pruning bound) is lambda times the time marginals'
+    /// 1-D Wasserstein distance, and at most the EMD and the LP optimum, for both kinds.
+    #[test]
+    fn time_bound_is_the_time_marginal_distance_and_at_most_the_emd(
+        (g, mut a, mut b) in pair()
+    ) {
+        use morphmatch_core::distance::time_bound;
+        a.sort_by(|x, y| x.t.total_cmp(&y.t));
+        b.sort_by(|x, y| x.t.total_cmp(&y.t));
+        let tb = time_bound(&a, &b, g.lambda);
+        prop_assert!(tb.is_finite() && tb >= 0.0, "{tb}");
+        let tb = f64::from(tb);
+        let want = time_w1(&a, &b, g.lambda);
+        prop_assert!((tb - want).abs() <= tol(want), "time bound {tb}, time W1 {want}");
+        let d = f64::from(emd(&a, &b, &g)?);
+        prop_assert!(tb <= d + tol(d), "time bound {tb} > EMD {d}");
+        let lp = lp_emd(&a, &b, g.lambda, g.kind).cost;
+        prop_assert!(tb <= lp + tol(lp), "time bound {tb} > LP optimum {lp}");
+    }
+}
+
+#[test]
+fn time_bound_of_bad_input_is_zero() {
+    use morphmatch_core::distance::time_bound;
+    let a = [
+        Feature::new([0.0; 3], 0.0, 0.5),
+        Feature::new([0.0; 3], 1.0, 0.5),
+    ];
+    let b = [Feature::new([0.0; 3], 0.0, 1.0)];
+    assert!((time_bound(&a, &b, 2.0) - 1.0).abs() < 1e-4);
+    assert_eq!(time_bound(&a, &[], 2.0), 0.0);
+    assert_eq!(time_bound(&a, &b, f32::NAN), 0.0);
+    let nan = [Feature::new([0.0; 3], 0.0, f32::NAN)];
+    assert_eq!(time_bound(&a, &nan, 2.0), 0.0);
+    let nan_t = [Feature::new([0.0; 3], f32::NAN, 1.0)];
+    assert_eq!(time_bound(&a, &nan_t, 2.0), 0.0);
+    let zero = [Feature::new([0.0; 3], 0.5, 0.0)];
+    assert_eq!(time_bound(&a, &zero, 2.0), 0.0);
+}
+
 /// The case that makes a plain centroid bound invalid for angles: every point near +-180, the two
 /// sets on opposite sides of the seam. The EMD is small (about 2 degrees per point), the plain
 /// centroid distance about 358.

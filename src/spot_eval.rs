@@ -26,31 +26,37 @@ pub struct TruthPoint {
     pub label: String,
 }
 
-/// Parse a truth CSV (`file,time_s,label` with a header line).
+/// Parse truth text `file,time_s,label` (a header line starting `file`, blank lines and `#`
+/// comments are skipped; CRLF is fine); `name` names it in errors.
 ///
 /// # Errors
-/// A line without three fields or with a bad time, as `name:line: ...`.
+/// `NAME:LINE:COLUMN: expected ..., found ...` at the first malformed line: not three fields,
+/// or a time that is not a number of seconds >= 0.
 pub fn parse_truth(text: &str, name: &str) -> Result<Vec<TruthPoint>, Error> {
     let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || (i == 0 && line.starts_with("file")) {
+    for (k, line) in text.lines().enumerate() {
+        let l = line.trim_end_matches('\r');
+        if l.trim().is_empty() || l.starts_with('#') || (k == 0 && l.starts_with("file")) {
             continue;
         }
-        let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        let bad = |what: &str| Error::new(format!("{name}:{}: {what}", i + 1));
+        let f: Vec<&str> = l.split(',').collect();
+        let at = |col: usize, what: &str| {
+            Error::new(format!("expected {what}, found {l:?}"))
+                .context(format!("{name}:{}:{col}", k + 1))
+        };
         if f.len() != 3 {
-            return Err(bad("expected file,time_s,label"));
+            return Err(at(1, "3 fields: file,time_s,label"));
         }
         let time_s: f64 = f[1]
+            .trim()
             .parse()
             .ok()
-            .filter(|t: &f64| t.is_finite())
-            .ok_or_else(|| bad("bad time"))?;
+            .filter(|t: &f64| t.is_finite() && *t >= 0.0)
+            .ok_or_else(|| at(f[0].len() + 2, "a time in seconds >= 0"))?;
         out.push(TruthPoint {
-            file: f[0].to_string(),
+            file: f[0].trim().to_string(),
             time_s,
-            label: f[2].to_string(),
+            label: f[2].trim().to_string(),
         });
     }
     Ok(out)

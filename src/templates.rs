@@ -5,7 +5,7 @@
 //! # Examples
 //!
 //! An [`Example`] is a labelled clip: a manifest segment ([`crate::manifest`]), or a cut
-//! `[t - before, t + after]` around an action point of a truth file ([`read_truth`],
+//! `[t - before, t + after]` around an action point of a truth file ([`crate::spot_eval::read_truth`],
 //! [`cut_around`]; `t` counts seconds from the recording's first frame, as
 //! `../shared/data/msrc12/truth.csv`). Angle joints are unwrapped, then each example gets the
 //! core's batch Douglas-Peucker features at its native frame rate, `t` normalised over the
@@ -35,7 +35,6 @@
 //! the best subsequence's (the least of the matches it reports with no threshold).
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
 use morphmatch_core::dtw::FrameMetric;
 use morphmatch_core::error::SpringError;
@@ -71,61 +70,6 @@ pub struct Example {
     pub name: String,
     /// Its frames.
     pub clip: Clip,
-}
-
-/// One action point of a truth file: `file,time_s,label`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TruthPoint {
-    /// The recording's file name (no folder).
-    pub file: String,
-    /// Seconds after the recording's first frame.
-    pub time: f64,
-    /// The label.
-    pub label: String,
-}
-
-/// Read a truth file `file,time_s,label` (a header line starting `file` is skipped).
-///
-/// # Errors
-/// I/O, or `TRUTH:LINE:COLUMN: expected ...` at the first malformed line.
-pub fn read_truth(path: &Path) -> Result<Vec<TruthPoint>, Error> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::new(e).context(name.clone()))?;
-    parse_truth(&text, &name)
-}
-
-/// Parse truth text (see [`read_truth`]); `name` names it in errors.
-///
-/// # Errors
-/// `NAME:LINE:COLUMN: expected ...` at the first malformed line.
-pub fn parse_truth(text: &str, name: &str) -> Result<Vec<TruthPoint>, Error> {
-    let mut out = Vec::new();
-    for (k, line) in text.lines().enumerate() {
-        let l = line.trim_end_matches('\r');
-        if l.trim().is_empty() || l.starts_with('#') || (k == 0 && l.starts_with("file")) {
-            continue;
-        }
-        let f: Vec<&str> = l.split(',').collect();
-        let at = |col: usize, what: &str| {
-            Error::new(format!("expected {what}, found {l:?}"))
-                .context(format!("{name}:{}:{col}", k + 1))
-        };
-        if f.len() != 3 {
-            return Err(at(1, "3 fields: file,time_s,label"));
-        }
-        let time: f64 = f[1]
-            .trim()
-            .parse()
-            .ok()
-            .filter(|t: &f64| t.is_finite() && *t >= 0.0)
-            .ok_or_else(|| at(f[0].len() + 2, "a time in seconds >= 0"))?;
-        out.push(TruthPoint {
-            file: f[0].trim().to_string(),
-            time,
-            label: f[2].trim().to_string(),
-        });
-    }
-    Ok(out)
 }
 
 /// The frames `[start, end)` of `clip` whose time since its first frame lies within
@@ -704,28 +648,6 @@ pub fn kind_name(k: JointKind) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn truth_lines() {
-        let t = parse_truth("file,time_s,label\na.csv,1.5,G1\n\nb.csv,2,G2\n", "t.csv").unwrap();
-        assert_eq!(t.len(), 2);
-        assert_eq!(
-            t[1],
-            TruthPoint {
-                file: "b.csv".into(),
-                time: 2.0,
-                label: "G2".into()
-            }
-        );
-        let e = parse_truth("a.csv,x,G1\n", "t.csv")
-            .unwrap_err()
-            .to_string();
-        assert_eq!(
-            e,
-            "t.csv:1:7: expected a time in seconds >= 0, found \"a.csv,x,G1\""
-        );
-        assert!(parse_truth("a.csv,1\n", "t.csv").is_err());
-    }
 
     #[test]
     fn runs_and_chunks() {

@@ -20,9 +20,10 @@ use crate::calibrate::{self, Sweep};
 use crate::cli::{Error, EXIT_OK};
 use crate::manifest;
 use crate::motion::Clip;
+use crate::spot_eval::{read_truth, TruthPoint};
 use crate::templates::{
-    build, cut_around, emit, kind_name, label_runs, read_truth, Built, Calibration, Example,
-    Settings, TemplateReport, LINEAR_EPSILON, LINEAR_LAMBDA, MAX_TEMPLATES,
+    build, cut_around, emit, kind_name, label_runs, Built, Calibration, Example, Settings,
+    TemplateReport, LINEAR_EPSILON, LINEAR_LAMBDA, MAX_TEMPLATES,
 };
 use crate::weights::{self, Weighting};
 
@@ -274,11 +275,11 @@ pub fn examples(a: &BuildArgs) -> Result<(Vec<Example>, Vec<Recording>), Error> 
         }
         let clip = read.read(f)?;
         for p in points {
-            let Some((s, e)) = cut_around(&clip, p.time, a.before, a.after) else {
+            let Some((s, e)) = cut_around(&clip, p.time_s, a.before, a.after) else {
                 eprintln!(
                     "morphmatch: {}: action point at {:.3} s is outside the recording; skipped",
                     f.display(),
-                    p.time
+                    p.time_s
                 );
                 continue;
             };
@@ -327,7 +328,7 @@ fn held_out(built: &Built, recordings: Vec<Recording>) -> Result<Vec<calibrate::
 fn calibrate_built(
     built: &mut Built,
     held: &[calibrate::Recording],
-    truth: &[crate::spot_eval::TruthPoint],
+    truth: &[TruthPoint],
     tolerance: f64,
 ) -> Result<(Sweep, Sweep), Error> {
     let mut cfg = matcher_config(&MatchArgs::default(), built.set.fps)?;
@@ -377,7 +378,7 @@ fn run_build(a: &BuildArgs) -> Result<u8, Error> {
     let mut calibration = None;
     if let (Some(truth_path), false) = (&a.truth, a.no_calibrate) {
         let held = held_out(&built, recordings)?;
-        let truth = crate::spot_eval::read_truth(truth_path)?;
+        let truth = read_truth(truth_path)?;
         if held.iter().any(|r| truth.iter().any(|p| p.file == r.name)) {
             calibration = Some((
                 held.len(),

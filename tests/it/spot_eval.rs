@@ -70,6 +70,25 @@ fn scores_per_label_macro_and_latency() {
 #[test]
 fn truth_errors_name_the_line() {
     let e = parse_truth("file,time_s,label\nf.csv,x,a\n", "t.csv").unwrap_err();
-    assert_eq!(e.to_string(), "t.csv:2: bad time");
-    assert!(parse_truth("f.csv,1.0\n", "t.csv").is_err());
+    assert_eq!(
+        e.to_string(),
+        "t.csv:2:7: expected a time in seconds >= 0, found \"f.csv,x,a\""
+    );
+    let e = parse_truth("f.csv,1.0\n", "t.csv").unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "t.csv:1:1: expected 3 fields: file,time_s,label, found \"f.csv,1.0\""
+    );
+    assert!(parse_truth("f.csv,-1,a\n", "t.csv").is_err());
+    // Header, blank lines, comments and CRLF are fine.
+    let t = parse_truth(
+        "file,time_s,label\r\n# note\r\na.csv,1.5,G1\r\n\r\nb.csv, 2 ,G2\n",
+        "t.csv",
+    )
+    .unwrap();
+    assert_eq!(t.len(), 2);
+    assert_eq!(
+        (t[1].file.as_str(), t[1].time_s, t[1].label.as_str()),
+        ("b.csv", 2.0, "G2")
+    );
 }

@@ -14,7 +14,7 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 use crate::cli::{Error, EXIT_OK};
-use crate::commands::spot::{parse_pack, MatchArgs};
+use crate::commands::spot::parse_pack;
 use crate::pipeline::{Source, WatchError, WatchEvent, Watcher};
 use crate::spot_eval::{quantile, read_truth, score, Detection, TruthPoint};
 
@@ -39,16 +39,6 @@ fn label_at(truth: &[TruthPoint], t: f64) -> &str {
         .find(|p| p.time_s >= t)
         .or(truth.last())
         .map_or("-", |p| p.label.as_str())
-}
-
-/// The matcher flags' defaults, as `watch` and `spot` take them with no flag.
-pub fn default_match_args() -> MatchArgs {
-    #[derive(clap::Parser)]
-    struct Defaults {
-        #[command(flatten)]
-        m: MatchArgs,
-    }
-    <Defaults as clap::Parser>::parse_from(["demo"]).m
 }
 
 /// Run the demo; `fast` replays as fast as possible instead of in real time.

@@ -365,7 +365,7 @@ impl Watcher {
     /// The pack does not parse.
     pub fn with_defaults(pack: Vec<u8>) -> Result<Self, Error> {
         let fps = Watcher::new(pack.clone(), WatchConfig::default())?.fps();
-        let m = crate::demo::default_match_args();
+        let m = crate::commands::spot::MatchArgs::default();
         let cfg = WatchConfig {
             matcher: crate::commands::spot::matcher_config(&m, fps)?,
             threshold_scale: m.threshold_scale,

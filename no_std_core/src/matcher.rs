@@ -208,6 +208,11 @@ pub struct MatcherConfig {
     pub metric: Metric,
     /// Winner-take-all among overlapping events; `None`: every event is released at once.
     pub compete: Option<Competition>,
+    /// The motion gate g (at least 1): a window is compared with a template only when its
+    /// motion, `sum_j W_j` times the path length of joint j's key points, is within a factor g
+    /// of the template's ([`motion`]); a window moving much less (a rest pose) or much more than
+    /// the template is skipped. `None`: every window is compared (the paper's rule).
+    pub motion_gate: Option<f32>,
 }
 
 impl Default for MatcherConfig {
@@ -222,6 +227,7 @@ impl Default for MatcherConfig {
             mode: FeatureMode::Incremental,
             metric: Metric::Emd,
             compete: None,
+            motion_gate: None,
         }
     }
 }
@@ -260,6 +266,8 @@ pub struct MatcherStats {
     pub events: u64,
     /// Events that lost a competition (counted in `events` too).
     pub suppressed: u64,
+    /// Windows skipped by the motion gate (not counted in `abandoned`).
+    pub gated: u64,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -314,6 +322,9 @@ pub struct Matcher<
     /// its per-joint centroids, so templates sharing a window length share its features.
     win_at: Option<(u64, u64)>,
     win_centroids: [Centroid; J],
+    /// The motion of the window in `win`, and of each template ([`motion`]).
+    win_motion: f32,
+    tpl_motion: [f32; K],
     /// Per template and joint, the centroid of its features (for the lower bounds), and the best
     /// distance and window of the current evaluation.
     tpl_centroids: [[Centroid; J]; K],
@@ -413,6 +424,8 @@ impl<
             tpl_len: [0; J],
             win_at: None,
             win_centroids: [Centroid::default(); J],
+            win_motion: 0.0,
+            tpl_motion: [0.0; K],
             tpl_centroids: [[Centroid::default(); J]; K],
             best: [(f32::INFINITY, (0, 0, 1.0)); K],
             batch: [[0.0; 3]; R],
@@ -428,6 +441,12 @@ impl<
             if !(0.0..=1.0).contains(&c.overlap) {
                 return Err(StreamError::BadConfig);
             }
+        }
+        if cfg
+            .motion_gate
+            .is_some_and(|g| !(g.is_finite() && g >= 1.0))
+        {
+            return Err(StreamError::BadConfig);
         }
         for j in 0..joints {
             let w = templates.weight(j);
@@ -476,6 +495,7 @@ impl<
             for j in 0..joints {
                 m.tpl_centroids[k][j] = Centroid::of(&m.tpl[j][..m.tpl_len[j]], &m.grounds[j]);
             }
+            m.tpl_motion[k] = motion(&m.tpl[..joints], &m.tpl_len[..joints], &m.weights[..joints]);
         }
         Ok(m)
     }
@@ -729,9 +749,18 @@ impl<
                         self.win_centroids[j] =
                             Centroid::of(&self.win[j][..self.win_len[j]], &self.grounds[j]);
                     }
+                    self.win_motion =
+                        motion(&self.win[..n], &self.win_len[..n], &self.weights[..n]);
                     self.win_at = Some((start, frame));
                 }
                 self.stats.windows += 1;
+                if let Some(g) = self.cfg.motion_gate {
+                    let t = self.tpl_motion[k];
+                    if t > 0.0 && !(self.win_motion * g >= t && self.win_motion <= t * g) {
+                        self.stats.gated += 1;
+                        continue;
+                    }
+                }
                 let bound = templates.threshold(k).min(self.best[k].0);
                 // Per joint bounds, kept for the distance's own abandoning (no second pass).
                 let mut lower = [0.0f32; J];
@@ -861,6 +890,28 @@ impl<
         }
         Ok(())
     }
+}
+
+/// The motion of a feature set per joint: `sum_j weights[j]` times the length of the polyline
+/// through joint j's key points (in the data's units: degrees along unwrapped angles, metres
+/// for positions). The motion gate ([`MatcherConfig::motion_gate`]) compares a window's with a
+/// template's. Non-finite steps count 0.
+pub fn motion<const P: usize>(sets: &[[Feature; P]], lens: &[usize], weights: &[f32]) -> f32 {
+    let mut total = 0.0f32;
+    for ((set, &len), &w) in sets.iter().zip(lens).zip(weights) {
+        let mut path = 0.0f32;
+        for s in set[..len.min(P)].windows(2) {
+            let d = (0..3)
+                .map(|c| (s[1].p[c] - s[0].p[c]) * (s[1].p[c] - s[0].p[c]))
+                .sum::<f32>();
+            let step = libm::sqrtf(d);
+            if step.is_finite() {
+                path += step;
+            }
+        }
+        total += w * path;
+    }
+    total
 }
 
 /// Whether windows `a` and `b` (start, end) intersect by at least `share` of the shorter one.
@@ -1108,6 +1159,47 @@ mod tests {
         // window may end a few frames early.
         assert!((129..=145).contains(&ev[0].0), "{ev:?}");
         assert!((289..=305).contains(&ev[1].0), "{ev:?}");
+    }
+
+    #[test]
+    fn the_motion_gate_skips_rest_and_keeps_the_gestures() {
+        let t = templates();
+        let open = events_of(&t, MatcherConfig::default());
+        let gated_cfg = MatcherConfig {
+            motion_gate: Some(2.0),
+            ..MatcherConfig::default()
+        };
+        let gated = events_of(&t, gated_cfg);
+        // The same two gestures fire, at the same windows and distances.
+        assert_eq!(open, gated);
+        let mut m = Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(&t, gated_cfg).unwrap();
+        for (i, f) in stream().iter().enumerate() {
+            m.feed(Instant::from_millis(i as i64 * 10), f).unwrap();
+        }
+        // Windows of pure rest move nothing: none of them is compared.
+        let st = m.stats();
+        assert!(st.gated > st.windows / 3, "{st:?}");
+        // The template's motion: the bump's path on joint 0 plus the wave's on joint 1.
+        let f0 = &t.features[0];
+        let mut sets = [[Feature::default(); 64]; 2];
+        let mut lens = [0usize; 2];
+        for j in 0..2 {
+            sets[j][..f0[j].len()].copy_from_slice(&f0[j]);
+            lens[j] = f0[j].len();
+        }
+        let mv = motion(&sets, &lens, &[1.0, 1.0]);
+        assert!((230.0..250.0).contains(&mv), "{mv}");
+        assert_eq!(motion(&sets, &lens, &[0.0, 0.0]), 0.0);
+        for bad in [0.5, f32::NAN, f32::INFINITY] {
+            let cfg = MatcherConfig {
+                motion_gate: Some(bad),
+                ..MatcherConfig::default()
+            };
+            assert!(matches!(
+                Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(&t, cfg),
+                Err(StreamError::BadConfig)
+            ));
+        }
     }
 
     #[test]

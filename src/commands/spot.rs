@@ -102,6 +102,23 @@ pub struct MatchArgs {
     /// Compute window features by batch Douglas-Peucker instead of incrementally (a check).
     #[arg(long)]
     pub batch: bool,
+
+    /// Compare a window with a template only when its motion is within this factor of the
+    /// template's (0: every window, the paper's rule).
+    ///
+    /// Motion: the weighted sum over joints of the path length through the key points. A rest
+    /// pose between gestures moves far less than a gesture's template, so it is skipped instead
+    /// of matching a small gesture by accident (README, "Spotting": MSRC-12 F1 0.372 without,
+    /// 0.396 with 2).
+    #[arg(long, value_name = "G", default_value_t = 2.0, value_parser = gate)]
+    pub motion_gate: f32,
+}
+
+fn gate(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if v == 0.0 || (v.is_finite() && v >= 1.0) => Ok(v),
+        _ => Err(format!("{s:?} is neither 0 (off) nor a factor >= 1")),
+    }
 }
 
 impl Default for MatchArgs {
@@ -175,6 +192,7 @@ pub fn matcher_config(m: &MatchArgs, fps: f64) -> Result<MatcherConfig, Error> {
         hold: (m.hold * fps).round() as u32,
         overlap: m.overlap,
     });
+    cfg.motion_gate = (m.motion_gate > 0.0).then_some(m.motion_gate);
     Ok(cfg)
 }
 

@@ -377,7 +377,7 @@ fn demo_watcher(frames: usize, events: usize) -> morphmatch::pipeline::Watcher {
     let fps = morphmatch::pipeline::Watcher::with_defaults(bytes.clone())
         .unwrap()
         .fps();
-    let m = morphmatch::demo::default_match_args();
+    let m = morphmatch::commands::spot::MatchArgs::default();
     let cfg = morphmatch::pipeline::WatchConfig {
         matcher: morphmatch::commands::spot::matcher_config(&m, fps).unwrap(),
         frame_capacity: frames,

@@ -88,7 +88,7 @@ impl<'a> Stream<'a> {
         if r.take(4)? != b"MMFS" {
             return Err("stream.bin: bad magic");
         }
-        if r.u16()? != 1 {
+        if r.u16()? != 2 {
             return Err("stream.bin: unsupported version");
         }
         let joints = usize::from(r.u16()?);
@@ -105,12 +105,14 @@ impl<'a> Stream<'a> {
         let hold = r.u32()?;
         let overlap = r.f32()?;
         let refractory = r.u32()?;
+        let gate = r.f32()?;
         let config = MatcherConfig {
             hop,
             scales,
             scale_count,
             refractory: (refractory != u32::MAX).then_some(refractory),
             compete: (compete != 0).then_some(Competition { hold, overlap }),
+            motion_gate: (gate > 0.0).then_some(gate),
             ..MatcherConfig::default()
         };
         Ok(Stream {

@@ -7,7 +7,9 @@
 //! with the template's by the motion distance (paper eq. 1) with the template's threshold as the
 //! abandoning bound, so lower bounds skip templates that cannot match (first the centroid bounds,
 //! before the template is even decoded, then the time bounds,
-//! [`time_bound`](crate::distance::time_bound)) and the joint sum abandons early. The smallest distance over the scales is the template's distance curve; an
+//! [`crate::distance::time_bound`]) and the joint sum abandons early. With
+//! [`MatcherConfig::motion_gate`], a window whose motion is far from the template's is not
+//! compared at all. The smallest distance over the scales is the template's distance curve; an
 //! event fires at a local minimum of that curve below the threshold (one evaluation after the
 //! minimum: the decision needs the next value), then a refractory period holds the template quiet.
 //!
@@ -37,8 +39,9 @@
 //! in its refractory period and each scale, O(J · P) to build the window features, the centroid
 //! and time bounds, and at most J EMDs of at most P points each; templates whose bounds exceed
 //! their threshold cost no EMD at all (on `bench spot`, 31 joints and 16 templates x 3 scales,
-//! the bounds settle all but 86 of 236,000 windows before or during the joint sum). With [`Metric::Spring`], every frame costs O(K · m · J) for
-//! templates of m frames: one frame distance per template frame.
+//! the bounds settle all but 86 of 236,000 windows before or during the joint sum). With
+//! [`Metric::Spring`], every frame costs O(K · m · J) for templates of m frames: one frame
+//! distance per template frame.
 //!
 //! # Memory and panics
 //!

@@ -135,26 +135,7 @@ pub fn run(fast: bool) -> Result<u8, Error> {
         truth_path.display(),
         truth.len()
     )?;
-    writeln!(
-        out,
-        "{:<12} {:>5} {:>5} {:>5} {:>9} {:>7} {:>6}",
-        "label", "tp", "fp", "fn", "precision", "recall", "f1"
-    )?;
-    for (l, s) in &sc.labels {
-        writeln!(
-            out,
-            "{:<12} {:>5} {:>5} {:>5} {:>9.3} {:>7.3} {:>6.3}",
-            l,
-            s.tp,
-            s.fp,
-            s.fn_,
-            s.precision(),
-            s.recall(),
-            s.f1()
-        )?;
-    }
-    let (p, r, f) = sc.macro_prf();
-    writeln!(out, "macro        precision {p:.3} recall {r:.3} f1 {f:.3}")?;
+    sc.write_table(&mut out)?;
     let lat = sc.latencies();
     if !lat.is_empty() {
         writeln!(

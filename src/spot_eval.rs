@@ -183,6 +183,34 @@ impl SpotScore {
         }
         (p / n, r / n, f / n)
     }
+    /// The per-label table (tp, fp, fn, precision, recall, F1) and the macro line, as
+    /// `eval-spot` and the demo print them.
+    ///
+    /// # Errors
+    /// Writing.
+    pub fn write_table(&self, w: &mut impl std::io::Write) -> std::io::Result<()> {
+        writeln!(
+            w,
+            "{:<12} {:>5} {:>5} {:>5} {:>9} {:>7} {:>6}",
+            "label", "tp", "fp", "fn", "precision", "recall", "f1"
+        )?;
+        for (l, s) in &self.labels {
+            writeln!(
+                w,
+                "{:<12} {:>5} {:>5} {:>5} {:>9.3} {:>7.3} {:>6.3}",
+                l,
+                s.tp,
+                s.fp,
+                s.fn_,
+                s.precision(),
+                s.recall(),
+                s.f1()
+            )?;
+        }
+        let (p, r, f) = self.macro_prf();
+        writeln!(w, "macro        precision {p:.3} recall {r:.3} f1 {f:.3}")
+    }
+
     /// Every true positive's latency, sorted.
     pub fn latencies(&self) -> Vec<f64> {
         let mut v: Vec<f64> = self

@@ -752,8 +752,10 @@ impl<
                         self.win_centroids[j] =
                             Centroid::of(&self.win[j][..self.win_len[j]], &self.grounds[j]);
                     }
-                    self.win_motion =
-                        motion(&self.win[..n], &self.win_len[..n], &self.weights[..n]);
+                    if self.cfg.motion_gate.is_some() {
+                        self.win_motion =
+                            motion(&self.win[..n], &self.win_len[..n], &self.weights[..n]);
+                    }
                     self.win_at = Some((start, frame));
                 }
                 self.stats.windows += 1;

@@ -245,26 +245,7 @@ fn print_report(
             None => "from the pack".into(),
         }
     )?;
-    writeln!(
-        w,
-        "{:<12} {:>5} {:>5} {:>5} {:>9} {:>7} {:>6}",
-        "label", "tp", "fp", "fn", "precision", "recall", "f1"
-    )?;
-    for (l, s) in &sc.labels {
-        writeln!(
-            w,
-            "{:<12} {:>5} {:>5} {:>5} {:>9.3} {:>7.3} {:>6.3}",
-            l,
-            s.tp,
-            s.fp,
-            s.fn_,
-            s.precision(),
-            s.recall(),
-            s.f1()
-        )?;
-    }
-    let (p, r, f) = sc.macro_prf();
-    writeln!(w, "macro        precision {p:.3} recall {r:.3} f1 {f:.3}")?;
+    sc.write_table(w)?;
     let lat = sc.latencies();
     writeln!(
         w,

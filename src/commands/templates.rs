@@ -222,9 +222,21 @@ fn file_name(p: &Path) -> String {
 /// A whole recording read by `templates build --truth`, by file name.
 pub type Recording = (String, Clip);
 
+/// What `templates build` reads: the examples, and with truth points the recordings they were
+/// cut from and the points themselves (for the calibration).
+#[derive(Debug, Default)]
+pub struct Sources {
+    /// The labelled examples.
+    pub examples: Vec<Example>,
+    /// The recordings read, whole (with --truth).
+    pub recordings: Vec<Recording>,
+    /// The truth points (with --truth).
+    pub truth: Vec<TruthPoint>,
+}
+
 /// The examples of `templates build`, from a manifest or from truth points, and (with truth
-/// points) the recordings they were cut from.
-pub fn examples(a: &BuildArgs) -> Result<(Vec<Example>, Vec<Recording>), Error> {
+/// points) the recordings they were cut from and the points.
+pub fn examples(a: &BuildArgs) -> Result<Sources, Error> {
     let read = a.read.with_kinect_default();
     let mut out = Vec::new();
     let mut recordings = Vec::new();
@@ -256,7 +268,10 @@ pub fn examples(a: &BuildArgs) -> Result<(Vec<Example>, Vec<Recording>), Error> 
                 clip,
             });
         }
-        return Ok((out, recordings));
+        return Ok(Sources {
+            examples: out,
+            ..Sources::default()
+        });
     }
     let Some(truth_path) = &a.truth else {
         return Err(Error::new("give --manifest or --truth"));
@@ -300,7 +315,11 @@ pub fn examples(a: &BuildArgs) -> Result<(Vec<Example>, Vec<Recording>), Error> 
             truth_path.display()
         )));
     }
-    Ok((out, recordings))
+    Ok(Sources {
+        examples: out,
+        recordings,
+        truth,
+    })
 }
 
 /// The recordings no template was cut from, in the pack's joint order and frame rate.
@@ -346,7 +365,11 @@ fn calibrate_built(
 }
 
 fn run_build(a: &BuildArgs) -> Result<u8, Error> {
-    let (ex, recordings) = examples(a)?;
+    let Sources {
+        examples: ex,
+        recordings,
+        truth,
+    } = examples(a)?;
     let first = &ex[0].clip;
     let all_linear = first.kinds().iter().all(|&k| k == JointKind::Linear);
     let epsilon = a.epsilon.unwrap_or(if all_linear {
@@ -376,9 +399,8 @@ fn run_build(a: &BuildArgs) -> Result<u8, Error> {
     };
     let mut built = build(&ex, &settings)?;
     let mut calibration = None;
-    if let (Some(truth_path), false) = (&a.truth, a.no_calibrate) {
+    if a.truth.is_some() && !a.no_calibrate {
         let held = held_out(&built, recordings)?;
-        let truth = read_truth(truth_path)?;
         if held.iter().any(|r| truth.iter().any(|p| p.file == r.name)) {
             calibration = Some((
                 held.len(),

@@ -77,6 +77,32 @@ fn run(p: &Pair, bound: f32) -> Result<Distance, morphmatch_core::DistanceError>
     SOLVER.with(|s| motion_distance(&mut **s.borrow_mut(), &a, &b, &p.weights, &p.grounds, bound))
 }
 
+/// The exact distance of `p` and the bound `rule` makes of it.
+fn exact_and_bound(p: &Pair, rule: BoundRule) -> Result<(f32, f32), TestCaseError> {
+    let d = match run(p, f32::INFINITY) {
+        Ok(Distance::Exact(d)) => d,
+        other => {
+            return Err(TestCaseError::fail(format!(
+                "infinite bound gave {other:?}"
+            )))
+        }
+    };
+    let bound = match rule {
+        BoundRule::Scaled(f) => d * f,
+        BoundRule::Exact => d,
+        BoundRule::JustBelow => {
+            if d > 0.0 {
+                f32::from_bits(d.to_bits() - 1)
+            } else {
+                -f32::MIN_POSITIVE
+            }
+        }
+        BoundRule::Partial(k) => terms(p)?.iter().take(k).sum::<f64>() as f32,
+        BoundRule::Negative => -1.0 - d,
+    };
+    Ok((d, bound))
+}
+
 /// The weighted per-joint EMDs, each from the solver directly.
 fn terms(p: &Pair) -> Result<Vec<f64>, TestCaseError> {
     p.a.iter()
@@ -110,17 +136,7 @@ proptest! {
     /// `bound < lower_bound <= exact distance` (1e-4 relative).
     #[test]
     fn abandoning_never_changes_a_result_under_the_bound(p in pair(), rule in bound_rule()) {
-        let d = match run(&p, f32::INFINITY) {
-            Ok(Distance::Exact(d)) => d,
-            other => return Err(TestCaseError::fail(format!("infinite bound gave {other:?}"))),
-        };
-        let bound = match rule {
-            BoundRule::Scaled(f) => d * f,
-            BoundRule::Exact => d,
-            BoundRule::JustBelow => if d > 0.0 { f32::from_bits(d.to_bits() - 1) } else { -f32::MIN_POSITIVE },
-            BoundRule::Partial(k) => terms(&p)?.iter().take(k).sum::<f64>() as f32,
-            BoundRule::Negative => -1.0 - d,
-        };
+        let (d, bound) = exact_and_bound(&p, rule)?;
         match run(&p, bound) {
             Ok(Distance::Exact(v)) => {
                 // distance.rs documents the value as bit for bit the one computed without a bound.
@@ -147,17 +163,7 @@ proptest! {
     #[test]
     fn given_bounds_equal_computed_bounds(p in pair(), rule in bound_rule()) {
         use morphmatch_core::distance::{centroid_bound, motion_distance_with_bounds};
-        let d = match run(&p, f32::INFINITY) {
-            Ok(Distance::Exact(d)) => d,
-            other => return Err(TestCaseError::fail(format!("infinite bound gave {other:?}"))),
-        };
-        let bound = match rule {
-            BoundRule::Scaled(f) => d * f,
-            BoundRule::Exact => d,
-            BoundRule::JustBelow => if d > 0.0 { f32::from_bits(d.to_bits() - 1) } else { -f32::MIN_POSITIVE },
-            BoundRule::Partial(k) => terms(&p)?.iter().take(k).sum::<f64>() as f32,
-            BoundRule::Negative => -1.0 - d,
-        };
+        let (_, bound) = exact_and_bound(&p, rule)?;
         let a: Vec<&[Feature]> = p.a.iter().map(|s| &s[..]).collect();
         let b: Vec<&[Feature]> = p.b.iter().map(|s| &s[..]).collect();
         let lower: Vec<f32> = (0..a.len()).map(|k| centroid_bound(a[k], b[k], &p.grounds[k])).collect();

@@ -17,6 +17,10 @@ fw_target=${fw_target:-$here/target}
 gen=${MORPHMATCH_FW_INPUTS:-$here/generated}
 joints=LeftArm,RightArm,LeftUpLeg,RightUpLeg,LeftLeg,RightLeg
 clips=(07_01 09_01 02_04 06_08)
+# The matcher evaluates every 4th frame (30 Hz at 120 Hz) and computes at most 6 joint EMDs a
+# frame (spot --hop, --budget; README "On a microcontroller"); both can be overridden.
+budget=${MORPHMATCH_FW_BUDGET:-6}
+hop=${MORPHMATCH_FW_HOP:-4}
 
 cargo build -j2 --release --bin morphmatch --manifest-path "$root/Cargo.toml"
 bin=$host_target/release/morphmatch
@@ -25,12 +29,12 @@ mkdir -p "$gen"
   -o "$gen/templates.mmpk" >"$gen/templates.txt"
 files=()
 for c in "${clips[@]}"; do files+=("$root/data/cmu-demo/$c.bvh"); done
-"$bin" embed --templates "$gen/templates.mmpk" --out "$gen" "${files[@]}"
+"$bin" embed --hop "$hop" --budget "$budget" --templates "$gen/templates.mmpk" --out "$gen" "${files[@]}"
 
 # The expected events are `spot`'s, line for line (spot exits 1 when a file has no event).
 : >"$gen/spot.jsonl"
 for f in "${files[@]}"; do
-  "$bin" spot --json --templates "$gen/templates.mmpk" "$f" >>"$gen/spot.jsonl" || [ $? -eq 1 ]
+  "$bin" spot --json --hop "$hop" --budget "$budget" --templates "$gen/templates.mmpk" "$f" >>"$gen/spot.jsonl" || [ $? -eq 1 ]
 done
 cmp "$gen/spot.jsonl" "$gen/expected.jsonl"
 echo "expected.jsonl is morphmatch spot --json's output"

@@ -162,7 +162,7 @@ impl Centroid {
         // The embedding's sine and cosine are polynomials within SINCOS_ERR of the true values
         // (and f32 sums carry rounding): each angle centroid sits within SINCOS_MARGIN of the
         // exact embedding's, so shrinking by both slacks keeps the bound valid.
-        let d = libm::sqrtf(s) - self.slack - other.slack;
+        let d = crate::float::sqrtf(s) - self.slack - other.slack;
         if d.is_finite() {
             d.max(0.0)
         } else {
@@ -308,53 +308,125 @@ fn distance_with<const N: usize>(
     bound: f32,
     joint_bound: impl Fn(usize) -> f32,
 ) -> Result<Distance, DistanceError> {
-    let j = a.len();
-    if j == 0 {
-        return Err(DistanceError::NoJoints);
-    }
-    if b.len() != j || weights.len() != j || grounds.len() != j {
-        return Err(DistanceError::JointCountMismatch);
-    }
-    if let Some(joint) = weights.iter().position(|w| !(w.is_finite() && *w >= 0.0)) {
-        return Err(DistanceError::BadWeight { joint });
-    }
-    if bound.is_nan() {
-        return Err(DistanceError::BadBound);
-    }
-    let abandoning = bound < f32::INFINITY;
-    let lb = |k: usize| weights[k] * joint_bound(k);
-    // Lower bounds of the joints not computed yet.
-    let mut rest = 0.0f32;
-    if abandoning {
-        rest = (0..j).map(lb).sum();
-        if rest > bound + 1e-5 * (rest.abs() + bound.abs()) {
-            return Ok(Distance::Abandoned { lower_bound: rest });
+    let mut sum = match JointSum::start(a, b, weights, grounds, bound, &joint_bound)? {
+        Ok(sum) => sum,
+        Err(done) => return Ok(done),
+    };
+    loop {
+        if let Some(d) = sum.step(solver, a, b, weights, grounds, &joint_bound)? {
+            return Ok(d);
         }
     }
-    let mut exact = 0.0f32;
-    for k in 0..j {
-        if weights[k] == 0.0 {
-            continue;
+}
+
+/// The motion distance's joint sum one EMD at a time, so that a caller with a deadline (the
+/// streaming matcher's [`budget`](crate::matcher::MatcherConfig::budget)) can spread one
+/// distance over several calls. [`motion_distance`] is `start` followed by `step` until it
+/// gives the result; the arithmetic is the same, so the result is bit-identical. Between calls
+/// the sets, weights, grounds and bounds must stay as they were.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointSum {
+    /// The next joint to compute.
+    next: usize,
+    /// The weighted EMDs of the joints done.
+    exact: f32,
+    /// The weighted lower bounds of the joints not done (0 without abandoning).
+    rest: f32,
+    bound: f32,
+}
+
+impl JointSum {
+    /// Check the inputs and the summed lower bounds: `Err(distance)` when the bounds alone
+    /// abandon, else the sum to step. `joint_bound(k)` is joint k's unweighted lower bound.
+    ///
+    /// # Errors
+    /// As [`motion_distance`].
+    pub fn start(
+        a: &[&[Feature]],
+        b: &[&[Feature]],
+        weights: &[f32],
+        grounds: &[Ground],
+        bound: f32,
+        joint_bound: &impl Fn(usize) -> f32,
+    ) -> Result<Result<JointSum, Distance>, DistanceError> {
+        let j = a.len();
+        if j == 0 {
+            return Err(DistanceError::NoJoints);
         }
+        if b.len() != j || weights.len() != j || grounds.len() != j {
+            return Err(DistanceError::JointCountMismatch);
+        }
+        if let Some(joint) = weights.iter().position(|w| !(w.is_finite() && *w >= 0.0)) {
+            return Err(DistanceError::BadWeight { joint });
+        }
+        if bound.is_nan() {
+            return Err(DistanceError::BadBound);
+        }
+        // Lower bounds of the joints not computed yet.
+        let mut rest = 0.0f32;
+        if bound < f32::INFINITY {
+            rest = (0..j).map(|k| weights[k] * joint_bound(k)).sum();
+            if rest > bound + 1e-5 * (rest.abs() + bound.abs()) {
+                return Ok(Err(Distance::Abandoned { lower_bound: rest }));
+            }
+        }
+        Ok(Ok(JointSum {
+            next: 0,
+            exact: 0.0,
+            rest,
+            bound,
+        }))
+    }
+
+    /// Compute the next joint's EMD (joints of weight 0 are passed over): `Some` with the
+    /// distance when it is finished or abandoned, `None` when joints remain.
+    ///
+    /// # Errors
+    /// [`DistanceError::Emd`] from the joint's EMD; [`DistanceError::JointCountMismatch`] if
+    /// the sets changed length since [`JointSum::start`].
+    pub fn step<const N: usize>(
+        &mut self,
+        solver: &mut EmdSolver<N>,
+        a: &[&[Feature]],
+        b: &[&[Feature]],
+        weights: &[f32],
+        grounds: &[Ground],
+        joint_bound: &impl Fn(usize) -> f32,
+    ) -> Result<Option<Distance>, DistanceError> {
+        let j = a.len();
+        if b.len() != j || weights.len() != j || grounds.len() != j {
+            return Err(DistanceError::JointCountMismatch);
+        }
+        while self.next < j && weights[self.next] == 0.0 {
+            self.next += 1;
+        }
+        let k = self.next;
+        if k == j {
+            // Computed in full: exact, even if above the bound.
+            return Ok(Some(Distance::Exact(self.exact)));
+        }
+        self.next += 1;
         let e = solver
             .emd(a[k], b[k], &grounds[k])
             .map_err(|error| DistanceError::Emd { joint: k, error })?;
-        exact += weights[k] * e;
-        if abandoning && k + 1 < j {
+        self.exact += weights[k] * e;
+        if self.bound < f32::INFINITY && k + 1 < j {
             // The bound of a finished joint is replaced by its exact value. `rest` is a running
             // difference, so it carries rounding: abandon only past a relative margin of 1e-5,
             // so that a distance at the bound is never abandoned by noise.
-            rest = (rest - lb(k)).max(0.0);
-            let partial = exact + rest;
-            if partial > bound + 1e-5 * (partial.abs() + bound.abs()) {
-                return Ok(Distance::Abandoned {
+            self.rest = (self.rest - weights[k] * joint_bound(k)).max(0.0);
+            let partial = self.exact + self.rest;
+            if partial > self.bound + 1e-5 * (partial.abs() + self.bound.abs()) {
+                return Ok(Some(Distance::Abandoned {
                     lower_bound: partial,
-                });
+                }));
             }
         }
+        if self.next == j {
+            return Ok(Some(Distance::Exact(self.exact)));
+        }
+        Ok(None)
     }
-    // Computed in full: exact, even if above the bound.
-    Ok(Distance::Exact(exact))
 }
 
 #[cfg(test)]

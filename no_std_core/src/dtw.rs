@@ -203,7 +203,7 @@ fn wrap_k(d: f32, k: f32) -> f32 {
 #[inline(always)]
 pub(crate) fn lin3(a: &Sample, b: &Sample) -> f32 {
     let (x, y, z) = (a[0] - b[0], a[1] - b[1], a[2] - b[2]);
-    libm::sqrtf(x * x + y * y + z * z)
+    crate::float::sqrtf(x * x + y * y + z * z)
 }
 
 #[inline(always)]
@@ -216,7 +216,7 @@ pub(crate) fn mix3(a: &Sample, b: &Sample, k: f32) -> f32 {
     let x = wrap_k(a[0] - b[0], k);
     let y = wrap_k(a[1] - b[1], k);
     let z = wrap_k(a[2] - b[2], k);
-    libm::sqrtf(x * x + y * y + z * z)
+    crate::float::sqrtf(x * x + y * y + z * z)
 }
 
 /// The reduction factor of [`wrap_k`] for a kind.
@@ -574,7 +574,7 @@ impl<'a> Envelope<'a> {
                     };
                     e2 += e * e;
                 }
-                s += w * libm::sqrtf(e2);
+                s += w * crate::float::sqrtf(e2);
             }
         }
         // The DTW accumulates its own rounding along up to 2n cells: shrink the bound by a

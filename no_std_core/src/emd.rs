@@ -23,7 +23,9 @@
 //!   reduced cost `c_ij - u_i - v_j` of the block enters, the row minima computed in eight lanes;
 //! - the basis is a spanning tree stored as parent pointers and child lists; each pivot walks the
 //!   cycle of the entering cell, re-hangs the cut subtree, and refreshes the potentials of that
-//!   subtree from its parents (in f64, so a chain of up to n + m costs adds no visible rounding);
+//!   subtree from its parents (in f32, as the costs are: a single-precision FPU such as the
+//!   Cortex-M4F's has no f64, and the pricing tolerance covers the rounding of a chain of up to
+//!   n + m costs);
 //! - **no cycling**: supplies are perturbed as in Orden's method (`a_i + ε`, last demand
 //!   `b_m + n ε`), carried exactly as an integer count of ε beside each flow; every basic flow of
 //!   the perturbed problem is positive, so every pivot strictly decreases the perturbed cost and
@@ -77,7 +79,7 @@ pub fn ground_distance(a: &Feature, b: &Feature, g: &Ground) -> f32 {
     let dy = g.kind.diff(a.p[1], b.p[1]);
     let dz = g.kind.diff(a.p[2], b.p[2]);
     let dt = g.lambda * (a.t - b.t);
-    libm::sqrtf(dx * dx + dy * dy + dz * dz + dt * dt)
+    crate::float::sqrtf(dx * dx + dy * dy + dz * dz + dt * dt)
 }
 
 /// 1.5 · 2^23: adding and subtracting it rounds an `f32` of magnitude below 2^22 to an integer.
@@ -185,12 +187,10 @@ pub struct EmdSolver<const N: usize> {
     bx: [[f32; N]; 4],
     supply: [f32; N],
     demand: [f32; N],
-    /// Potentials in f64, so that a chain of up to n + m costs adds no visible rounding, and
-    /// their f32 copies for vectorised pricing.
-    u: [f64; N],
-    v: [f64; N],
-    pu: [f32; N],
-    pv: [f32; N],
+    /// Potentials, in f32 like the costs (the pricing tolerance covers their rounding; f64 would
+    /// be software arithmetic on a single-precision FPU such as the Cortex-M4F's).
+    u: [f32; N],
+    v: [f32; N],
     parent: Nodes<u16, N>,
     flow: Nodes<Q, N>,
     depth: Nodes<u16, N>,
@@ -236,8 +236,6 @@ impl<const N: usize> EmdSolver<N> {
             demand: [0.0; N],
             u: [0.0; N],
             v: [0.0; N],
-            pu: [0.0; N],
-            pv: [0.0; N],
             parent: Nodes::new(NONE),
             flow: Nodes::new(Q::ZERO),
             depth: Nodes::new(0),
@@ -317,17 +315,18 @@ impl<const N: usize> EmdSolver<N> {
         } else {
             m
         };
-        self.pv[m..width].iter_mut().for_each(|v| *v = 0.0);
+        self.v[m..width].iter_mut().for_each(|v| *v = 0.0);
         let max_cost = self.fill_costs(a, m, width, g);
         if !max_cost.is_finite() {
             return Err(EmdError::NonFinite);
         }
         self.initial_basis(n, m);
         self.index_tree(n, m);
-        // Reduced costs `c - u - v` priced in f32 carry about 2 ulp of the largest cost of
-        // rounding; above this margin they are noise. The final cost is then within
-        // `tol` (times the unit mass) of the optimum.
-        let tol = max_cost * 1e-6;
+        // A potential is a chain of at most n + m cost differences from the root, each rounded
+        // in f32, so a reduced cost `c - u - v` carries up to about 2 (n + m) ulp of the largest
+        // cost; below twice that margin it is noise. The final cost is then within `tol` (times
+        // the unit mass) of the optimum.
+        let tol = max_cost * (4 * (n + m)) as f32 * f32::EPSILON;
         let cap = 64 * (n + m) + 256;
         let block = block_rows(n, m);
         self.next_row = 0;
@@ -355,7 +354,7 @@ impl<const N: usize> EmdSolver<N> {
                     let dy = wrap_abs_fast(ay - by[j]);
                     let dz = wrap_abs_fast(az - bz[j]);
                     let dt = at - bt[j];
-                    row[j] = libm::sqrtf(dx * dx + dy * dy + dz * dz + dt * dt);
+                    row[j] = crate::float::sqrtf(dx * dx + dy * dy + dz * dz + dt * dt);
                 }
             } else {
                 for j in 0..m {
@@ -363,7 +362,7 @@ impl<const N: usize> EmdSolver<N> {
                     let dy = ay - by[j];
                     let dz = az - bz[j];
                     let dt = at - bt[j];
-                    row[j] = libm::sqrtf(dx * dx + dy * dy + dz * dz + dt * dt);
+                    row[j] = crate::float::sqrtf(dx * dx + dy * dy + dz * dz + dt * dt);
                 }
             }
             let row_max = max_or_inf(row);
@@ -512,7 +511,6 @@ impl<const N: usize> EmdSolver<N> {
             self.link(id, p);
         }
         self.u[0] = 0.0;
-        self.pu[0] = 0.0;
         self.depth.set(0, 0);
         self.refresh_subtree(0);
     }
@@ -580,12 +578,10 @@ impl<const N: usize> EmdSolver<N> {
         if x < N {
             // x is row i, y is column j: v_j = c_ij - u_i.
             let j = y - N;
-            self.v[j] = f64::from(self.cost[x][j]) - self.u[x];
-            self.pv[j] = self.v[j] as f32;
+            self.v[j] = self.cost[x][j] - self.u[x];
         } else {
             let j = x - N;
-            self.u[y] = f64::from(self.cost[y][j]) - self.v[j];
-            self.pu[y] = self.u[y] as f32;
+            self.u[y] = self.cost[y][j] - self.v[j];
         }
         self.depth.set(y, self.depth.get(x) + 1);
     }
@@ -597,10 +593,10 @@ impl<const N: usize> EmdSolver<N> {
     fn price(&mut self, n: usize, width: usize, block: usize, tol: f32) -> Option<(usize, usize)> {
         let mut best = -tol;
         let mut best_row = None;
-        let v = &self.pv[..width];
+        let v = &self.v[..width];
         let mut i = self.next_row;
         for scanned in 1..=n {
-            let r = row_min_reduced(&self.cost[i][..width], v) - self.pu[i];
+            let r = row_min_reduced(&self.cost[i][..width], v) - self.u[i];
             if r < best {
                 best = r;
                 best_row = Some(i);
@@ -744,7 +740,7 @@ fn argmin(values: impl Iterator<Item = f32>) -> usize {
 /// Rows per pricing block: about 8 sqrt(n m) cells, measured best (against 2 and 4) on random problems of 8 to
 /// 64 points (`morphmatch bench emd`).
 fn block_rows(n: usize, m: usize) -> usize {
-    let cells = 8.0 * libm::sqrtf((n * m) as f32);
+    let cells = 8.0 * crate::float::sqrtf((n * m) as f32);
     ((cells / m as f32) as usize).clamp(1, n)
 }
 

@@ -174,7 +174,7 @@ impl<const P: usize> Incremental<P> {
         let a = self.key(self.len - 1).p;
         let s = self.open_at(i);
         let k = i as f32;
-        let tol = libm::sqrtf(eps2) * INV_SQRT3;
+        let tol = crate::float::sqrtf(eps2) * INV_SQRT3;
         for c in 0..3 {
             let lo = (s[c] - a[c] - tol) / k;
             let hi = (s[c] - a[c] + tol) / k;
@@ -229,7 +229,7 @@ impl<const P: usize> Incremental<P> {
             return Some(a.p);
         }
         let b = vertex(lo + 1);
-        let s = (frame - a.frame) as f32 / (b.frame - a.frame) as f32;
+        let s = frames_f32(frame - a.frame) / frames_f32(b.frame - a.frame);
         Some([
             a.p[0] + (b.p[0] - a.p[0]) * s,
             a.p[1] + (b.p[1] - a.p[1]) * s,
@@ -259,7 +259,7 @@ impl<const P: usize> Incremental<P> {
         if start < first || start >= cur.frame {
             return Err(StreamError::NotEnoughFrames);
         }
-        let span = (cur.frame - start) as f32;
+        let span = frames_f32(cur.frame - start);
         let cap = out.len();
         let mut n = 0;
         let mut put = |frame: u64, p: Sample| -> Result<(), StreamError> {
@@ -267,7 +267,7 @@ impl<const P: usize> Incremental<P> {
                 what: Capacity::KeyPoints,
                 capacity: cap,
             })?;
-            *slot = Feature::new(p, (frame - start) as f32 / span, 0.0);
+            *slot = Feature::new(p, frames_f32(frame - start) / span, 0.0);
             n += 1;
             Ok(())
         };
@@ -286,6 +286,16 @@ impl<const P: usize> Incremental<P> {
     }
 }
 
+/// A count of frames as f32, the same value as `d as f32`: through u32 when it fits, which is one
+/// instruction on a 32-bit FPU (a u64 conversion is a software routine there).
+#[inline]
+fn frames_f32(d: u64) -> f32 {
+    match u32::try_from(d) {
+        Ok(d) => d as f32,
+        Err(_) => d as f32,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -296,7 +306,7 @@ mod tests {
             let e = p[c] - (a[c] + (b[c] - a[c]) * s);
             d += e * e;
         }
-        libm::sqrtf(d)
+        crate::float::sqrtf(d)
     }
 
     #[test]

@@ -8,7 +8,8 @@
 //!
 //! ## Guarantees
 //!
-//! - `#![no_std]`, no `alloc`, `#![forbid(unsafe_code)]`: it builds for `thumbv7em-none-eabihf`.
+//! - `#![no_std]`, no `alloc`, `#![deny(unsafe_code)]`: it builds for `thumbv7em-none-eabihf`.
+//!   The one exception is the `vsqrt.f32` instruction on Arm hard-float targets ([`float`]).
 //! - **No panics on any input.** Every public function validates its input (lengths, NaN,
 //!   infinity, capacities) and returns a typed error. The only documented panics are compile-time
 //!   capacity assertions.
@@ -30,19 +31,21 @@
 //! - [`spring`]: SPRING, streaming subsequence DTW (Sakurai et al., ICDE 2007), O(m) a frame.
 //! - [`pack`]: the template pack, a versioned, checksummed binary format (nom parser, emitter).
 //! - [`error`]: the error enums.
+//! - [`float`]: the f32 square root, on the FPU where there is one.
 //!
 //! ## Out of scope
 //!
 //! - Reading files, threads, clocks, allocation: the std front-end `morphmatch` does those.
 //! - Euler-angle conversion and skeleton semantics: a joint is three numbers and a [`motion::JointKind`].
 #![cfg_attr(not(test), no_std)]
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod distance;
 pub mod dtw;
 pub mod emd;
 pub mod error;
+pub mod float;
 pub mod incremental;
 pub mod matcher;
 pub mod motion;

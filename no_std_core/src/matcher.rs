@@ -43,6 +43,12 @@
 //! [`Metric::Spring`], every frame costs O(K · m · J) for templates of m frames: one frame
 //! distance per template frame.
 //!
+//! With [`MatcherConfig::budget`] B, no frame computes more than B joint EMDs: an evaluation that
+//! needs more carries on over the next frames (a joint sum half done is finished on the same
+//! window, kept in the scratch), so a frame costs at most the ingest, the bounds of the windows
+//! it starts and B EMDs of at most P points; the price is later decisions, and fewer samples of
+//! the distance curves when every frame is busy.
+//!
 //! # Memory and panics
 //!
 //! All storage is inside the matcher, sized by its const parameters: `J` joints, `W` frames of
@@ -52,7 +58,7 @@
 //! [`Templates`] trait (a zero-copy pack in flash, say) and decoded into a scratch buffer one at a
 //! time. Nothing allocates; no input panics: a bad frame is an error and is ignored.
 
-use crate::distance::{motion_distance_with_bounds, time_bound, Centroid, Distance};
+use crate::distance::{time_bound, Centroid, Distance, JointSum};
 use crate::dtw::FrameMetric;
 use crate::emd::{EmdSolver, Ground};
 use crate::error::{Capacity, StreamError};
@@ -216,6 +222,16 @@ pub struct MatcherConfig {
     /// of the template's ([`motion`]); a window moving much less (a rest pose) or much more than
     /// the template is skipped. `None`: every window is compared (the paper's rule).
     pub motion_gate: Option<f32>,
+    /// At most this many joint EMDs in one frame (at least 1). An evaluation the budget stops
+    /// carries on at the next frame: a window's joint sum half done is finished on the same
+    /// window (its features stay in the scratch, so its distance is the one an unlimited frame
+    /// computes), the template windows not started yet are taken on that frame's windows, and a
+    /// template's curve gets its value (and may fire) when its last scale is done. The next
+    /// evaluation starts at the first hop boundary after the last one finished. This bounds a
+    /// frame's cost to about `budget` EMDs for a real-time part, at the price of later
+    /// decisions when many windows pass the bounds at once. `None`: each evaluation is done
+    /// within its frame.
+    pub budget: Option<u32>,
 }
 
 impl Default for MatcherConfig {
@@ -231,6 +247,7 @@ impl Default for MatcherConfig {
             metric: Metric::Emd,
             compete: None,
             motion_gate: None,
+            budget: None,
         }
     }
 }
@@ -271,6 +288,10 @@ pub struct MatcherStats {
     pub suppressed: u64,
     /// Windows skipped by the motion gate (not counted in `abandoned`).
     pub gated: u64,
+    /// Joint EMDs computed (what [`MatcherConfig::budget`] limits per frame).
+    pub emds: u64,
+    /// Frames on which [`MatcherConfig::budget`] stopped an evaluation (carried to the next).
+    pub budget_stops: u64,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -278,15 +299,29 @@ struct Track {
     /// Distance at the last two evaluations (+inf: above the threshold or not computed).
     d1: f32,
     d2: f32,
-    /// The window of `d1`: start frame, end frame, scale.
-    win1: (u64, u64, f32),
+    /// The window of `d1`: the times of its first and last frames (taken when it was
+    /// evaluated: the ring of times may have moved past its start by the decision), its scale.
+    win1: (Instant, Instant, f32),
     quiet_until: u64,
 }
+
+/// A template window whose joint sum is under way.
+#[derive(Debug, Clone, Copy)]
+struct Active<const J: usize> {
+    k: usize,
+    /// Its first and last frames' times and its scale.
+    window: (Instant, Instant, f32),
+    sum: JointSum,
+    /// The joints' lower bounds the sum abandons with.
+    lower: [f32; J],
+}
+
+const NO_WINDOW: (Instant, Instant, f32) = (Instant::ZERO, Instant::ZERO, 1.0);
 
 const IDLE: Track = Track {
     d1: f32::INFINITY,
     d2: f32::INFINITY,
-    win1: (0, 0, 1.0),
+    win1: NO_WINDOW,
     quiet_until: 0,
 };
 
@@ -322,7 +357,8 @@ pub struct Matcher<
     tpl: [[Feature; P]; J],
     tpl_len: [usize; J],
     /// The window whose features are in `win` (its start frame and the frame it ends at), and
-    /// its per-joint centroids, so templates sharing a window length share its features.
+    /// its per-joint centroids (computed once a template passes the motion gate), so templates
+    /// sharing a window length share its features.
     win_at: Option<(u64, u64)>,
     win_centroids: [Centroid; J],
     /// The motion of the window in `win`, and of each template ([`motion`]).
@@ -331,7 +367,11 @@ pub struct Matcher<
     /// Per template and joint, the centroid of its features (for the lower bounds), and the best
     /// distance and window of the current evaluation.
     tpl_centroids: [[Centroid; J]; K],
-    best: [(f32, (u64, u64, f32)); K],
+    best: [(f32, (Instant, Instant, f32)); K],
+    /// Per template, the scales (bit i: scale i) the current evaluation has still to start, and
+    /// the window whose joint sum the budget stopped (its features in `win` and `tpl`).
+    pending: [u8; K],
+    active: Option<Active<J>>,
     batch: [Sample; R],
     kinds: [JointKind; J],
     /// The current frame, unwrapped, and a decoded SPRING template frame.
@@ -430,7 +470,9 @@ impl<
             win_motion: 0.0,
             tpl_motion: [0.0; K],
             tpl_centroids: [[Centroid::default(); J]; K],
-            best: [(f32::INFINITY, (0, 0, 1.0)); K],
+            best: [(f32::INFINITY, NO_WINDOW); K],
+            pending: [0; K],
+            active: None,
             batch: [[0.0; 3]; R],
             kinds: [JointKind::Angle; J],
             frame: [[0.0; 3]; J],
@@ -448,6 +490,7 @@ impl<
         if cfg
             .motion_gate
             .is_some_and(|g| !(g.is_finite() && g >= 1.0))
+            || cfg.budget == Some(0)
         {
             return Err(StreamError::BadConfig);
         }
@@ -574,12 +617,34 @@ impl<
                     let _ = found.push(e);
                 }
             }
-        } else if frame % u64::from(self.cfg.hop) == 0 {
-            self.win_at = None;
-            self.distances(frame)?;
-            for k in 0..self.templates.count() {
-                if let Some(e) = self.decide(k, frame, time) {
-                    let _ = found.push(e);
+        } else {
+            let count = self.templates.count();
+            let idle = self.pending[..count].iter().all(|&p| p == 0);
+            if idle && frame % u64::from(self.cfg.hop) == 0 {
+                // A new evaluation: every scale of every template.
+                let all = (1u8 << self.cfg.scale_count) - 1;
+                for k in 0..count {
+                    self.pending[k] = all;
+                    self.best[k] = (f32::INFINITY, NO_WINDOW);
+                }
+            }
+            // The templates this frame works on; those whose last window is done are decided.
+            let due: [bool; K] = core::array::from_fn(|k| self.pending[k] != 0);
+            if due.iter().any(|&d| d) {
+                self.win_at = None;
+                if let Err(e) = self.distances(frame) {
+                    // The evaluation is lost, as a frame is; the next hop starts afresh.
+                    self.pending = [0; K];
+                    self.active = None;
+                    return Err(e);
+                }
+                let active = self.active.map(|a| a.k);
+                for (k, &was_due) in due.iter().enumerate() {
+                    if was_due && self.pending[k] == 0 && active != Some(k) {
+                        if let Some(e) = self.decide(k, frame, time) {
+                            let _ = found.push(e);
+                        }
+                    }
                 }
             }
         }
@@ -724,20 +789,34 @@ impl<
         let _ = out.push(e);
     }
 
-    /// Every awake template's smallest distance over the scales at `frame`, into `best`. Scales
-    /// are the outer loop so that templates of equal duration share one window's features and
-    /// centroids; the summed centroid bounds (template centroids cached) skip a template before
-    /// its features are even decoded.
+    /// The pending scales of every template on the windows ending at `frame`, the smallest
+    /// distance of each template into `best`, until the budget is spent. Scales are the outer
+    /// loop so that templates of equal duration share one window's features and centroids; the
+    /// summed centroid bounds (template centroids cached) skip a template before its features
+    /// are even decoded.
     fn distances(&mut self, frame: u64) -> Result<(), StreamError> {
         let templates = self.templates;
         let count = templates.count();
-        for k in 0..count {
-            self.best[k] = (f32::INFINITY, (0, 0, 1.0));
-        }
         let n = self.joints;
+        // Joint EMDs computed in this frame; first the window the budget stopped last frame.
+        let mut spent = 0u32;
+        if !self.advance(&mut spent)? {
+            return Ok(());
+        }
+        // Whether `win_centroids` are those of the window in `win` (`win_at`).
+        let mut centroids_ready = false;
         for si in 0..self.cfg.scale_count {
             let s = self.cfg.scales[si];
+            let bit = 1u8 << si;
             for k in 0..count {
+                if self.pending[k] & bit == 0 {
+                    continue;
+                }
+                if self.cfg.budget.is_some_and(|b| spent >= b) {
+                    self.stats.budget_stops += 1;
+                    return Ok(());
+                }
+                self.pending[k] &= !bit;
                 if frame < self.tracks[k].quiet_until {
                     continue;
                 }
@@ -748,10 +827,7 @@ impl<
                 let start = frame + 1 - len;
                 if self.win_at != Some((start, frame)) {
                     self.window_features(start, frame)?;
-                    for j in 0..n {
-                        self.win_centroids[j] =
-                            Centroid::of(&self.win[j][..self.win_len[j]], &self.grounds[j]);
-                    }
+                    centroids_ready = false;
                     if self.cfg.motion_gate.is_some() {
                         self.win_motion =
                             motion(&self.win[..n], &self.win_len[..n], &self.weights[..n]);
@@ -765,6 +841,14 @@ impl<
                         self.stats.gated += 1;
                         continue;
                     }
+                }
+                // The window's centroids, once a template of its length passes the gate.
+                if !centroids_ready {
+                    for j in 0..n {
+                        self.win_centroids[j] =
+                            Centroid::of(&self.win[j][..self.win_len[j]], &self.grounds[j]);
+                    }
+                    centroids_ready = true;
                 }
                 let bound = templates.threshold(k).min(self.best[k].0);
                 // Per joint bounds, kept for the distance's own abandoning (no second pass).
@@ -800,26 +884,77 @@ impl<
                     core::array::from_fn(|j| &self.win[j][..self.win_len[j]]);
                 let tpl: [&[Feature]; J] =
                     core::array::from_fn(|j| &self.tpl[j][..self.tpl_len[j]]);
-                match motion_distance_with_bounds(
-                    &mut self.solver,
+                let window = (self.time_of(start), self.time_of(frame), s);
+                let started = JointSum::start(
                     &win[..n],
                     &tpl[..n],
                     &self.weights[..n],
                     &self.grounds[..n],
                     bound,
-                    &lower[..n],
+                    &joint_bound(lower),
                 )
-                .map_err(StreamError::Distance)?
-                {
-                    Distance::Exact(d) if d < self.best[k].0 => {
-                        self.best[k] = (d, (start, frame, s))
+                .map_err(StreamError::Distance)?;
+                match started {
+                    Err(d) => self.settle(k, d, window),
+                    Ok(sum) => {
+                        self.active = Some(Active {
+                            k,
+                            window,
+                            sum,
+                            lower,
+                        });
+                        if !self.advance(&mut spent)? {
+                            return Ok(());
+                        }
                     }
-                    Distance::Exact(_) => {}
-                    Distance::Abandoned { .. } => self.stats.abandoned += 1,
                 }
             }
         }
         Ok(())
+    }
+
+    /// Step the active joint sum while the frame's budget lasts (`spent` joint EMDs so far):
+    /// `true` when it finished (or there was none), `false` when the budget stopped it.
+    fn advance(&mut self, spent: &mut u32) -> Result<bool, StreamError> {
+        let Some(mut a) = self.active.take() else {
+            return Ok(true);
+        };
+        let n = self.joints;
+        loop {
+            if self.cfg.budget.is_some_and(|b| *spent >= b) {
+                self.active = Some(a);
+                self.stats.budget_stops += 1;
+                return Ok(false);
+            }
+            *spent += 1;
+            self.stats.emds += 1;
+            let win: [&[Feature]; J] = core::array::from_fn(|j| &self.win[j][..self.win_len[j]]);
+            let tpl: [&[Feature]; J] = core::array::from_fn(|j| &self.tpl[j][..self.tpl_len[j]]);
+            let step = a
+                .sum
+                .step(
+                    &mut self.solver,
+                    &win[..n],
+                    &tpl[..n],
+                    &self.weights[..n],
+                    &self.grounds[..n],
+                    &joint_bound(a.lower),
+                )
+                .map_err(StreamError::Distance)?;
+            if let Some(d) = step {
+                self.settle(a.k, d, a.window);
+                return Ok(true);
+            }
+        }
+    }
+
+    /// Template `k`'s window `window` came out at `d`: keep it if it is the best so far.
+    fn settle(&mut self, k: usize, d: Distance, window: (Instant, Instant, f32)) {
+        match d {
+            Distance::Exact(d) if d < self.best[k].0 => self.best[k] = (d, window),
+            Distance::Exact(_) => {}
+            Distance::Abandoned { .. } => self.stats.abandoned += 1,
+        }
     }
 
     /// Template `k`'s distance curve after this evaluation: an event if it just had a minimum
@@ -848,7 +983,7 @@ impl<
                 ..IDLE
             };
             self.stats.events += 1;
-            let (ws, we, scale) = t.win1;
+            let (window_start, window_end, scale) = t.win1;
             return Some(Event {
                 template: k,
                 label: templates.label(k),
@@ -859,8 +994,8 @@ impl<
                     0.0
                 },
                 scale,
-                window_start: self.times[(ws % W as u64) as usize],
-                window_end: self.times[(we % W as u64) as usize],
+                window_start,
+                window_end,
                 decided_at: time,
             });
         }
@@ -883,7 +1018,7 @@ impl<
                     for (i, f) in (start..=now).enumerate() {
                         self.batch[i] = self.raw[(f % R as u64) as usize][j];
                     }
-                    let eps = libm::sqrtf(self.eps2);
+                    let eps = crate::float::sqrtf(self.eps2);
                     simplify(&self.batch[..len], eps, &mut self.win[j]).map_err(|_| {
                         StreamError::CapacityExceeded {
                             what: Capacity::KeyPoints,
@@ -909,7 +1044,7 @@ pub fn motion<const P: usize>(sets: &[[Feature; P]], lens: &[usize], weights: &[
             let d = (0..3)
                 .map(|c| (s[1].p[c] - s[0].p[c]) * (s[1].p[c] - s[0].p[c]))
                 .sum::<f32>();
-            let step = libm::sqrtf(d);
+            let step = crate::float::sqrtf(d);
             if step.is_finite() {
                 path += step;
             }
@@ -917,6 +1052,18 @@ pub fn motion<const P: usize>(sets: &[[Feature; P]], lens: &[usize], weights: &[
         total += w * path;
     }
     total
+}
+
+/// Joint j's lower bound from the per-joint bounds (NaN counts 0, always valid).
+fn joint_bound<const J: usize>(lower: [f32; J]) -> impl Fn(usize) -> f32 {
+    move |j| {
+        let l = lower[j];
+        if l.is_nan() {
+            0.0
+        } else {
+            l
+        }
+    }
 }
 
 /// Whether windows `a` and `b` (start, end) intersect by at least `share` of the shorter one.
@@ -1205,6 +1352,55 @@ mod tests {
                 Err(StreamError::BadConfig)
             ));
         }
+    }
+
+    #[test]
+    fn a_budget_bounds_the_emds_of_a_frame_and_keeps_the_gestures() {
+        let t = templates();
+        let open = events_of(&t, MatcherConfig::default());
+        // A budget no evaluation reaches changes nothing.
+        let loose = MatcherConfig {
+            budget: Some(10_000),
+            ..MatcherConfig::default()
+        };
+        assert_eq!(open, events_of(&t, loose));
+        for budget in [1, 2, 5] {
+            let cfg = MatcherConfig {
+                budget: Some(budget),
+                ..MatcherConfig::default()
+            };
+            let mut m = Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(&t, cfg).unwrap();
+            let mut before = 0;
+            for (i, f) in stream().iter().enumerate() {
+                m.feed(Instant::from_millis(i as i64 * 10), f).unwrap();
+                let st = m.stats();
+                assert!(st.emds - before <= u64::from(budget), "frame {i}: {st:?}");
+                before = st.emds;
+            }
+            assert!(
+                m.stats().budget_stops > 0,
+                "budget {budget}: {:?}",
+                m.stats()
+            );
+            // The same gestures fire, their windows ending within a few frames of the
+            // unlimited matcher's (evaluations are stretched over frames, so curves are
+            // sampled at other frames).
+            let limited = events_of(&t, cfg);
+            assert_eq!(limited.len(), open.len(), "budget {budget}: {limited:?}");
+            for (a, b) in open.iter().zip(&limited) {
+                assert_eq!(a.0, b.0);
+                assert!(a.1.abs_diff(b.1) <= 12, "budget {budget}: {a:?} {b:?}");
+                assert!(b.2 < 1.0);
+            }
+        }
+        let cfg = MatcherConfig {
+            budget: Some(0),
+            ..MatcherConfig::default()
+        };
+        assert!(matches!(
+            Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(&t, cfg),
+            Err(StreamError::BadConfig)
+        ));
     }
 
     #[test]

@@ -18,10 +18,10 @@
 //! `pack.mmpk`: a copy of the pack. `stream.bin`:
 //!
 //! ```text
-//! magic "MMFS" | version u16 = 2 | joints u16 (J) | recordings u16 | reserved u16 = 0
+//! magic "MMFS" | version u16 = 3 | joints u16 (J) | recordings u16 | reserved u16 = 0
 //! hop u32 | scale_count u8 | compete u8 (0/1) | reserved u16 = 0 | scales 4 x f32
 //! | hold u32 (frames) | overlap f32 | refractory u32 (frames; 0xFFFF_FFFF: half a template)
-//! | motion_gate f32 (0: off)
+//! | motion_gate f32 (0: off) | budget u32 (0: none)
 //! per recording: name_len u8 | name (UTF-8) | frames u32
 //!                | per frame: time_us i64 | J x (x, y, z) f32   (the values `spot` feeds)
 //! ```
@@ -71,8 +71,9 @@ pub const STREAM_MAGIC: &[u8; 4] = b"MMFS";
 pub const EXPECTED_MAGIC: &[u8; 4] = b"MMFE";
 /// Version of `expected.bin`.
 pub const VERSION: u16 = 1;
-/// The version of `stream.bin` (2: the motion gate after the refractory period).
-pub const STREAM_VERSION: u16 = 2;
+/// The version of `stream.bin` (2: the motion gate after the refractory period; 3: the budget
+/// after the gate).
+pub const STREAM_VERSION: u16 = 3;
 
 /// Arguments of `embed`.
 #[derive(Debug, Args)]
@@ -310,6 +311,7 @@ fn stream_bytes(recs: &[Recording], joints: usize, cfg: &MatcherConfig) -> Resul
     b.extend_from_slice(&c.overlap.to_le_bytes());
     b.extend_from_slice(&cfg.refractory.unwrap_or(u32::MAX).to_le_bytes());
     b.extend_from_slice(&cfg.motion_gate.unwrap_or(0.0).to_le_bytes());
+    b.extend_from_slice(&cfg.budget.unwrap_or(0).to_le_bytes());
     for r in recs {
         let name = r.name.as_bytes();
         let len = u8::try_from(name.len())
@@ -397,8 +399,8 @@ mod tests {
         );
         let cfg = MatcherConfig::default();
         let s = stream_bytes(&[r], 2, &cfg).unwrap();
-        // Header 12 + matcher 40, name 2, count 4, two frames of 8 + 2 x 12 bytes.
-        assert_eq!(s.len(), 12 + 40 + 2 + 4 + 2 * (8 + 24));
+        // Header 12 + matcher 44, name 2, count 4, two frames of 8 + 2 x 12 bytes.
+        assert_eq!(s.len(), 12 + 44 + 2 + 4 + 2 * (8 + 24));
         assert_eq!(&s[4..6], &STREAM_VERSION.to_le_bytes());
     }
 }

@@ -112,6 +112,14 @@ pub struct MatchArgs {
     /// 0.396 with 2).
     #[arg(long, value_name = "G", default_value_t = 2.0, value_parser = gate)]
     pub motion_gate: f32,
+
+    /// Compute at most N joint EMDs in one frame (0: no limit).
+    ///
+    /// An evaluation the budget stops carries on at the next frames, so no frame costs more
+    /// than about N EMDs: for a real-time part (the Cortex-M4F example runs with 6 and hop 4).
+    /// Events may then be decided some frames later.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub budget: u32,
 }
 
 fn gate(s: &str) -> Result<f32, String> {
@@ -193,6 +201,7 @@ pub fn matcher_config(m: &MatchArgs, fps: f64) -> Result<MatcherConfig, Error> {
         overlap: m.overlap,
     });
     cfg.motion_gate = (m.motion_gate > 0.0).then_some(m.motion_gate);
+    cfg.budget = (m.budget > 0).then_some(m.budget);
     Ok(cfg)
 }
 

@@ -513,13 +513,19 @@ fn serial_over_a_pty_with_garbage_a_disconnect_and_a_reconnect() {
         board.write_all(l.as_bytes()).unwrap();
         board.write_all(b"\n").unwrap();
     }
+    // The first pass's last event (07_01's second walk, decided at 2.28 s) is held for its
+    // competitors for 0.3 s, past the pass's end at 2.64 s: it is released by the second pass's
+    // frames, so it may come after the reconnect. Nothing is lost: it comes, then the second
+    // pass's own events, their times going on from the first pass's end.
     let mut later = live.event();
-    while later["time_s"].as_f64() <= first["time_s"].as_f64() {
+    let mut first_pass = vec![first["time_s"].as_f64().unwrap()];
+    while later["time_s"].as_f64().unwrap() <= 2.64 {
+        first_pass.push(later["time_s"].as_f64().unwrap());
         later = live.event();
     }
     assert!(
-        later["time_s"].as_f64().unwrap() > 2.64,
-        "after the first pass: {later}"
+        first_pass.windows(2).all(|w| w[0] < w[1]) && first_pass.len() <= 2,
+        "first pass events {first_pass:?}, then {later}"
     );
     let status = Command::new("kill")
         .args(["-INT", &live.child.id().to_string()])

@@ -88,7 +88,7 @@ impl<'a> Stream<'a> {
         if r.take(4)? != b"MMFS" {
             return Err("stream.bin: bad magic");
         }
-        if r.u16()? != 2 {
+        if r.u16()? != 3 {
             return Err("stream.bin: unsupported version");
         }
         let joints = usize::from(r.u16()?);
@@ -106,6 +106,7 @@ impl<'a> Stream<'a> {
         let overlap = r.f32()?;
         let refractory = r.u32()?;
         let gate = r.f32()?;
+        let budget = r.u32()?;
         let config = MatcherConfig {
             hop,
             scales,
@@ -113,6 +114,7 @@ impl<'a> Stream<'a> {
             refractory: (refractory != u32::MAX).then_some(refractory),
             compete: (compete != 0).then_some(Competition { hold, overlap }),
             motion_gate: (gate > 0.0).then_some(gate),
+            budget: (budget > 0).then_some(budget),
             ..MatcherConfig::default()
         };
         Ok(Stream {

@@ -173,11 +173,13 @@ fn run() -> Result<bool, ()> {
                 Ok(t) => t,
                 Err(e) => fail!("{}: frame {}: {}", rec.name, i, e),
             };
-            // The matcher evaluates the templates on every hop-th frame it takes in.
-            let evaluates = m.stats().frames % hop == 0;
+            let before = m.stats().windows;
             let t0 = SYST::get_current();
             let fed = feed(m, time, &frame[..joints], &mut released);
             let t1 = SYST::get_current();
+            // A frame evaluates when it computed template windows (every hop-th frame, and
+            // the frames an evaluation the budget stopped carries on to).
+            let evaluates = m.stats().windows != before;
             let Some(slot) = costs.get_mut(logged) else {
                 fail!("more than {} frames", MAX_FRAMES);
             };
@@ -227,9 +229,10 @@ fn run() -> Result<bool, ()> {
         if check.bit_identical { "yes" } else { "no" }
     );
     hprintln!(
-        "instructions per frame over {} frames (hop {}): median {}, p90 {}, max {}, mean {}",
+        "instructions per frame over {} frames (hop {}, budget {}): median {}, p90 {}, max {}, mean {}",
         logged,
         hop,
+        stream.config.budget.map_or(0, |b| b),
         ins(nth_of_two(other, eval, logged / 2)),
         ins(nth_of_two(other, eval, logged * 9 / 10)),
         ins(other.last().copied().unwrap_or(0)).max(ins(eval.last().copied().unwrap_or(0))),

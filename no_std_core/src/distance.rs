@@ -312,18 +312,22 @@ fn distance_with<const N: usize>(
         Ok(sum) => sum,
         Err(done) => return Ok(done),
     };
+    let mut budget = u32::MAX;
     loop {
-        if let Some(d) = sum.step(solver, a, b, weights, grounds, &joint_bound)? {
+        if let Some(d) = sum.step(solver, a, b, weights, grounds, &joint_bound, &mut budget)? {
             return Ok(d);
         }
     }
 }
 
-/// The motion distance's joint sum one EMD at a time, so that a caller with a deadline (the
-/// streaming matcher's [`budget`](crate::matcher::MatcherConfig::budget)) can spread one
-/// distance over several calls. [`motion_distance`] is `start` followed by `step` until it
-/// gives the result; the arithmetic is the same, so the result is bit-identical. Between calls
-/// the sets, weights, grounds and bounds must stay as they were.
+/// The motion distance's joint sum in steps of bounded work, so that a caller with a deadline
+/// (the streaming matcher's [`budget`](crate::matcher::MatcherConfig::budget)) can spread one
+/// distance over several calls, down to the pivots of one joint's EMD
+/// ([`EmdSolver::start`], [`EmdSolver::resume`]). [`motion_distance`] is `start` followed by
+/// `step` until it gives the result; the arithmetic is the same whatever the steps, so the
+/// result is bit-identical. Between calls the sets, weights, grounds and bounds must stay as
+/// they were, and the solver must not be used for anything else (it holds the joint under
+/// way).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointSum {
     /// The next joint to compute.
@@ -333,6 +337,8 @@ pub struct JointSum {
     /// The weighted lower bounds of the joints not done (0 without abandoning).
     rest: f32,
     bound: f32,
+    /// Whether joint `next`'s EMD is under way in the solver.
+    running: bool,
 }
 
 impl JointSum {
@@ -375,15 +381,19 @@ impl JointSum {
             exact: 0.0,
             rest,
             bound,
+            running: false,
         }))
     }
 
-    /// Compute the next joint's EMD (joints of weight 0 are passed over): `Some` with the
-    /// distance when it is finished or abandoned, `None` when joints remain.
+    /// Compute joints' EMDs (joints of weight 0 are passed over) until the distance is
+    /// finished or abandoned (`Some`), or `budget`, in EMD work ([`EmdSolver::work`]: cells of
+    /// the cost matrix visited), runs out (`None`: call again). The work done is taken off
+    /// `budget`; a call always makes progress, even on an empty budget.
     ///
     /// # Errors
-    /// [`DistanceError::Emd`] from the joint's EMD; [`DistanceError::JointCountMismatch`] if
+    /// [`DistanceError::Emd`] from a joint's EMD; [`DistanceError::JointCountMismatch`] if
     /// the sets changed length since [`JointSum::start`].
+    #[allow(clippy::too_many_arguments)]
     pub fn step<const N: usize>(
         &mut self,
         solver: &mut EmdSolver<N>,
@@ -392,40 +402,71 @@ impl JointSum {
         weights: &[f32],
         grounds: &[Ground],
         joint_bound: &impl Fn(usize) -> f32,
+        budget: &mut u32,
     ) -> Result<Option<Distance>, DistanceError> {
         let j = a.len();
         if b.len() != j || weights.len() != j || grounds.len() != j {
             return Err(DistanceError::JointCountMismatch);
         }
-        while self.next < j && weights[self.next] == 0.0 {
+        loop {
+            let e = if self.running {
+                let k = self.next;
+                let before = solver.work();
+                let done = solver.resume((*budget).max(1));
+                *budget = budget.saturating_sub(solver.work().saturating_sub(before));
+                match done.map_err(|error| DistanceError::Emd { joint: k, error })? {
+                    Some(e) => {
+                        self.running = false;
+                        e
+                    }
+                    None => return Ok(None),
+                }
+            } else {
+                while self.next < j && weights[self.next] == 0.0 {
+                    self.next += 1;
+                }
+                let k = self.next;
+                if k == j {
+                    // Computed in full: exact, even if above the bound.
+                    return Ok(Some(Distance::Exact(self.exact)));
+                }
+                let started = solver
+                    .start(a[k], b[k], &grounds[k])
+                    .map_err(|error| DistanceError::Emd { joint: k, error })?;
+                *budget = budget.saturating_sub(solver.work());
+                match started {
+                    Some(e) => e,
+                    None => {
+                        self.running = true;
+                        if *budget == 0 {
+                            return Ok(None);
+                        }
+                        continue;
+                    }
+                }
+            };
+            let k = self.next;
             self.next += 1;
-        }
-        let k = self.next;
-        if k == j {
-            // Computed in full: exact, even if above the bound.
-            return Ok(Some(Distance::Exact(self.exact)));
-        }
-        self.next += 1;
-        let e = solver
-            .emd(a[k], b[k], &grounds[k])
-            .map_err(|error| DistanceError::Emd { joint: k, error })?;
-        self.exact += weights[k] * e;
-        if self.bound < f32::INFINITY && k + 1 < j {
-            // The bound of a finished joint is replaced by its exact value. `rest` is a running
-            // difference, so it carries rounding: abandon only past a relative margin of 1e-5,
-            // so that a distance at the bound is never abandoned by noise.
-            self.rest = (self.rest - weights[k] * joint_bound(k)).max(0.0);
-            let partial = self.exact + self.rest;
-            if partial > self.bound + 1e-5 * (partial.abs() + self.bound.abs()) {
-                return Ok(Some(Distance::Abandoned {
-                    lower_bound: partial,
-                }));
+            self.exact += weights[k] * e;
+            if self.bound < f32::INFINITY && k + 1 < j {
+                // The bound of a finished joint is replaced by its exact value. `rest` is a
+                // running difference, so it carries rounding: abandon only past a relative
+                // margin of 1e-5, so that a distance at the bound is never abandoned by noise.
+                self.rest = (self.rest - weights[k] * joint_bound(k)).max(0.0);
+                let partial = self.exact + self.rest;
+                if partial > self.bound + 1e-5 * (partial.abs() + self.bound.abs()) {
+                    return Ok(Some(Distance::Abandoned {
+                        lower_bound: partial,
+                    }));
+                }
+            }
+            if self.next == j {
+                return Ok(Some(Distance::Exact(self.exact)));
+            }
+            if *budget == 0 {
+                return Ok(None);
             }
         }
-        if self.next == j {
-            return Ok(Some(Distance::Exact(self.exact)));
-        }
-        Ok(None)
     }
 }
 

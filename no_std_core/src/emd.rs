@@ -35,6 +35,11 @@
 //!
 //! One point against many, and two against two, are solved in closed form.
 //!
+//! A solve can be spread over deadlines: [`EmdSolver::start`] builds the cost matrix and the
+//! starting basis, [`EmdSolver::resume`] pivots until a given amount of work
+//! ([`EmdSolver::work`], cost-matrix cells visited) and is called again until it gives the
+//! distance; the arithmetic is [`EmdSolver::emd`]'s, so the result is the same to the bit.
+//!
 //! # Memory, cost, panics
 //!
 //! [`EmdSolver<N>`] holds an N × N cost matrix and O(N) tree arrays: `4 N² + 128 N` bytes or so
@@ -159,6 +164,17 @@ impl<T: Copy, const N: usize> Nodes<T, N> {
     }
 }
 
+/// The sizes and pricing settings of a solve under way.
+#[derive(Debug, Clone, Copy)]
+struct Run {
+    n: usize,
+    m: usize,
+    width: usize,
+    tol: f32,
+    cap: usize,
+    block: usize,
+}
+
 /// Statistics of the last solve, for benchmarks and tests.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SolveStats {
@@ -207,6 +223,10 @@ pub struct EmdSolver<const N: usize> {
     adj: [Nodes<u16, N>; 2],
     /// Where block pricing resumes.
     next_row: usize,
+    /// The solve under way between [`EmdSolver::start`] and the [`EmdSolver::resume`] that
+    /// finishes it, and its work so far (cost-matrix cells visited).
+    run: Option<Run>,
+    work: u32,
     /// The starting basis's remaining demands and closed-column marks (+inf).
     rem_d: [Q; N],
     col_mask: [f32; N],
@@ -248,6 +268,8 @@ impl<const N: usize> EmdSolver<N> {
             cell_flow: Nodes::new(Q::ZERO),
             adj: [Nodes::new(0); 2],
             next_row: 0,
+            run: None,
+            work: 0,
             rem_d: [Q::ZERO; N],
             col_mask: [0.0; N],
             stats: SolveStats { pivots: 0 },
@@ -273,6 +295,33 @@ impl<const N: usize> EmdSolver<N> {
     /// [`EmdError::BadLambda`], [`EmdError::CapacityExceeded`] (more than `N` points in a set),
     /// [`EmdError::IterationLimit`].
     pub fn emd(&mut self, a: &[Feature], b: &[Feature], g: &Ground) -> Result<f32, EmdError> {
+        match self.start(a, b, g)? {
+            Some(d) => Ok(d),
+            None => loop {
+                if let Some(d) = self.resume(u32::MAX)? {
+                    return Ok(d);
+                }
+            },
+        }
+    }
+
+    /// Begin the EMD between `a` and `b` (as [`EmdSolver::emd`]), to be finished by
+    /// [`EmdSolver::resume`] in as many calls as the caller's deadlines need: `Some` with the
+    /// distance when it is solved already (one point against many, two against two), `None`
+    /// when the simplex is set up (the cost matrix and the starting basis, about `3 n m` cells
+    /// of [`EmdSolver::work`]) and waits for its pivots. Any solve under way is dropped.
+    /// `start` then `resume` until `Some` computes what `emd` does, bit for bit.
+    ///
+    /// # Errors
+    /// As [`EmdSolver::emd`], but [`EmdError::IterationLimit`] (from `resume`).
+    pub fn start(
+        &mut self,
+        a: &[Feature],
+        b: &[Feature],
+        g: &Ground,
+    ) -> Result<Option<f32>, EmdError> {
+        self.run = None;
+        self.work = 0;
         let (n, m) = (a.len(), b.len());
         if n == 0 || m == 0 {
             return Err(EmdError::Empty);
@@ -293,10 +342,12 @@ impl<const N: usize> EmdSolver<N> {
         }
         self.stats = SolveStats::default();
         if n == 1 || m == 1 {
-            return one_to_many(a, b, sa, sb, g);
+            self.work = (n * m) as u32;
+            return one_to_many(a, b, sa, sb, g).map(Some);
         }
         if n == 2 && m == 2 {
-            return two_by_two(a, b, sa, sb, g);
+            self.work = 4;
+            return two_by_two(a, b, sa, sb, g).map(Some);
         }
         for (i, f) in a.iter().enumerate() {
             self.supply[i] = f.m / sa;
@@ -327,17 +378,55 @@ impl<const N: usize> EmdSolver<N> {
         // cost; below twice that margin it is noise. The final cost is then within `tol` (times
         // the unit mass) of the optimum.
         let tol = max_cost * (4 * (n + m)) as f32 * f32::EPSILON;
-        let cap = 64 * (n + m) + 256;
-        let block = block_rows(n, m);
         self.next_row = 0;
-        while let Some((i, j)) = self.price(n, width, block, tol) {
-            if self.stats.pivots as usize >= cap {
-                return Err(EmdError::IterationLimit { pivots: cap });
+        self.work = (n * width + (n + m) * m + n * m) as u32;
+        self.run = Some(Run {
+            n,
+            m,
+            width,
+            tol,
+            cap: 64 * (n + m) + 256,
+            block: block_rows(n, m),
+        });
+        Ok(None)
+    }
+
+    /// Carry on the solve [`EmdSolver::start`] set up: pivot until optimal (`Some` with the
+    /// distance) or until this call's work reaches `max_work` cells (`None`: call again). At
+    /// least one pivot is made per call, so a solve always progresses. A pivot's work is the
+    /// cells its pricing scanned plus `n + m` for the tree update.
+    ///
+    /// # Errors
+    /// [`EmdError::IterationLimit`], [`EmdError::Numerical`] (also when no solve is under way).
+    /// After an error, or after `Some`, there is no solve under way.
+    pub fn resume(&mut self, max_work: u32) -> Result<Option<f32>, EmdError> {
+        let r = self.run.ok_or(EmdError::Numerical)?;
+        let before = self.work;
+        loop {
+            let Some((i, j)) = self.price(r.n, r.width, r.block, r.tol) else {
+                self.run = None;
+                return Ok(Some(self.objective(r.n, r.m)));
+            };
+            if self.stats.pivots as usize >= r.cap {
+                self.run = None;
+                return Err(EmdError::IterationLimit { pivots: r.cap });
             }
-            self.pivot(i, j)?;
+            if let Err(e) = self.pivot(i, j) {
+                self.run = None;
+                return Err(e);
+            }
             self.stats.pivots += 1;
+            self.work = self.work.saturating_add((r.n + r.m) as u32);
+            if self.work - before >= max_work {
+                return Ok(None);
+            }
         }
-        Ok(self.objective(n, m))
+    }
+
+    /// The work of the current or last solve so far, in cost-matrix cells visited: a measure of
+    /// its time for callers that spread solves over deadlines.
+    pub fn work(&self) -> u32 {
+        self.work
     }
 
     /// Fill the cost matrix; returns its largest entry (infinite or NaN if one overflowed).
@@ -595,6 +684,7 @@ impl<const N: usize> EmdSolver<N> {
         let mut best_row = None;
         let v = &self.v[..width];
         let mut i = self.next_row;
+        let mut scanned_rows = 0;
         for scanned in 1..=n {
             let r = row_min_reduced(&self.cost[i][..width], v) - self.u[i];
             if r < best {
@@ -602,11 +692,13 @@ impl<const N: usize> EmdSolver<N> {
                 best_row = Some(i);
             }
             i = if i + 1 == n { 0 } else { i + 1 };
+            scanned_rows = scanned;
             if best_row.is_some() && scanned >= block {
                 break;
             }
         }
         self.next_row = i;
+        self.work = self.work.saturating_add((scanned_rows * width) as u32);
         // The column: the first one attaining the winning row's minimum.
         let i = best_row?;
         let mut bj = 0;
@@ -926,6 +1018,48 @@ mod tests {
             times.sort_by(f64::total_cmp);
             std::println!("n={n} median {:.3} us", times[100]);
         }
+    }
+
+    #[test]
+    fn resumed_solves_equal_one_shot_solves() {
+        let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+        let g = Ground::default();
+        let mut s = EmdSolver::<64>::new();
+        let mut r = EmdSolver::<64>::new();
+        for n in [1usize, 2, 3, 8, 20, 32, 64] {
+            for _ in 0..20 {
+                let a = rng.set(n);
+                let b = rng.set(n.max(2) - 1);
+                let (a, b) = (&a[..n], &b[..n.max(2) - 1]);
+                let want = s.emd(a, b, &g).unwrap();
+                let work = s.work();
+                // One pivot a call, then a few cells a call: the same bits, the same work.
+                for step in [1u32, 50] {
+                    let mut calls = 0;
+                    let got = match r.start(a, b, &g).unwrap() {
+                        Some(d) => d,
+                        None => loop {
+                            calls += 1;
+                            if let Some(d) = r.resume(step).unwrap() {
+                                break d;
+                            }
+                        },
+                    };
+                    assert_eq!(got.to_bits(), want.to_bits(), "n={n} step {step}");
+                    assert_eq!(r.work(), work);
+                    assert_eq!(r.stats(), s.stats());
+                    if n >= 8 && step == 1 {
+                        assert_eq!(calls as u32, s.stats().pivots + 1, "n={n}");
+                    }
+                }
+            }
+        }
+        // Nothing under way: an error, not a panic; a new start drops an old solve.
+        assert_eq!(EmdSolver::<8>::new().resume(10), Err(EmdError::Numerical));
+        let a = rng.set(20);
+        assert!(r.start(&a[..20], &a[..20], &g).unwrap().is_none());
+        assert_eq!(r.emd(&a[..3], &a[..3], &g).unwrap(), 0.0);
+        assert_eq!(r.resume(10), Err(EmdError::Numerical));
     }
 
     #[test]

@@ -43,11 +43,11 @@
 //! [`Metric::Spring`], every frame costs O(K · m · J) for templates of m frames: one frame
 //! distance per template frame.
 //!
-//! With [`MatcherConfig::budget`] B, no frame computes more than B joint EMDs: an evaluation that
-//! needs more carries on over the next frames (a joint sum half done is finished on the same
-//! window, kept in the scratch), so a frame costs at most the ingest, the bounds of the windows
-//! it starts and B EMDs of at most P points; the price is later decisions, and fewer samples of
-//! the distance curves when every frame is busy.
+//! With [`MatcherConfig::budget`] B, a frame's evaluation stops once its work reaches B (EMD
+//! cost-matrix cells, plus a charge per key point for window features): the rest carries on
+//! over the next frames, an EMD under way resuming at its next pivot on the same window, so a
+//! frame costs at most the ingest plus B plus one step; the price is later decisions, and fewer
+//! samples of the distance curves when every frame is busy.
 //!
 //! # Memory and panics
 //!
@@ -222,15 +222,19 @@ pub struct MatcherConfig {
     /// of the template's ([`motion`]); a window moving much less (a rest pose) or much more than
     /// the template is skipped. `None`: every window is compared (the paper's rule).
     pub motion_gate: Option<f32>,
-    /// At most this many joint EMDs in one frame (at least 1). An evaluation the budget stops
-    /// carries on at the next frame: a window's joint sum half done is finished on the same
-    /// window (its features stay in the scratch, so its distance is the one an unlimited frame
-    /// computes), the template windows not started yet are taken on that frame's windows, and a
-    /// template's curve gets its value (and may fire) when its last scale is done. The next
-    /// evaluation starts at the first hop boundary after the last one finished. This bounds a
-    /// frame's cost to about `budget` EMDs for a real-time part, at the price of later
-    /// decisions when many windows pass the bounds at once. `None`: each evaluation is done
-    /// within its frame.
+    /// The work one frame may spend on evaluation (at least 1), in EMD cost-matrix cells
+    /// ([`EmdSolver::work`]: the cost matrix and starting basis of a solve, the cells each
+    /// pivot prices), with a charge per key point for window features, centroids and template
+    /// decoding. An evaluation the budget stops carries on at the next frame, down to the
+    /// pivots of one EMD: a window's joint sum half done is finished on the same window (its
+    /// features stay in the scratch and the solver keeps its basis, so its distance is the one
+    /// an unlimited frame computes, bit for bit), the template windows not started yet are taken
+    /// on that frame's windows, and a template's curve gets its value (and may fire) when its
+    /// last scale is done. The next evaluation starts at the first hop boundary after the last
+    /// one finished. A frame then spends at most the budget plus one step (an EMD's set-up,
+    /// about `3 P²` cells, or one pivot): for a real-time part, at the price of later decisions
+    /// when many windows pass the bounds at once. `None`: each evaluation is done within its
+    /// frame.
     pub budget: Option<u32>,
 }
 
@@ -288,8 +292,9 @@ pub struct MatcherStats {
     pub suppressed: u64,
     /// Windows skipped by the motion gate (not counted in `abandoned`).
     pub gated: u64,
-    /// Joint EMDs computed (what [`MatcherConfig::budget`] limits per frame).
-    pub emds: u64,
+    /// The EMDs' work ([`EmdSolver::work`]: cost-matrix cells visited), part of what
+    /// [`MatcherConfig::budget`] limits per frame.
+    pub emd_work: u64,
     /// Frames on which [`MatcherConfig::budget`] stopped an evaluation (carried to the next).
     pub budget_stops: u64,
 }
@@ -304,6 +309,13 @@ struct Track {
     win1: (Instant, Instant, f32),
     quiet_until: u64,
 }
+
+/// Work ([`MatcherConfig::budget`]'s unit, an EMD cost-matrix cell) charged per key point for
+/// a window's features, for its centroids (three sines and cosines a point), and for decoding a
+/// template and its time bound: about their cost on a Cortex-M4F relative to a cell.
+const WINDOW_WORK: u32 = 2;
+const CENTROID_WORK: u32 = 8;
+const TEMPLATE_WORK: u32 = 2;
 
 /// A template window whose joint sum is under way.
 #[derive(Debug, Clone, Copy)]
@@ -798,9 +810,10 @@ impl<
         let templates = self.templates;
         let count = templates.count();
         let n = self.joints;
-        // Joint EMDs computed in this frame; first the window the budget stopped last frame.
-        let mut spent = 0u32;
-        if !self.advance(&mut spent)? {
+        // The frame's work left ([`MatcherConfig::budget`]); first the window the budget
+        // stopped last frame.
+        let mut left = self.cfg.budget.unwrap_or(u32::MAX);
+        if !self.advance(&mut left)? {
             return Ok(());
         }
         // Whether `win_centroids` are those of the window in `win` (`win_at`).
@@ -812,7 +825,7 @@ impl<
                 if self.pending[k] & bit == 0 {
                     continue;
                 }
-                if self.cfg.budget.is_some_and(|b| spent >= b) {
+                if left == 0 {
                     self.stats.budget_stops += 1;
                     return Ok(());
                 }
@@ -827,6 +840,9 @@ impl<
                 let start = frame + 1 - len;
                 if self.win_at != Some((start, frame)) {
                     self.window_features(start, frame)?;
+                    left = left.saturating_sub(
+                        WINDOW_WORK * self.win_len[..n].iter().sum::<usize>() as u32,
+                    );
                     centroids_ready = false;
                     if self.cfg.motion_gate.is_some() {
                         self.win_motion =
@@ -849,6 +865,9 @@ impl<
                             Centroid::of(&self.win[j][..self.win_len[j]], &self.grounds[j]);
                     }
                     centroids_ready = true;
+                    left = left.saturating_sub(
+                        CENTROID_WORK * self.win_len[..n].iter().sum::<usize>() as u32,
+                    );
                 }
                 let bound = templates.threshold(k).min(self.best[k].0);
                 // Per joint bounds, kept for the distance's own abandoning (no second pass).
@@ -863,6 +882,8 @@ impl<
                     continue;
                 }
                 self.load_template(k)?;
+                left = left
+                    .saturating_sub(TEMPLATE_WORK * self.tpl_len[..n].iter().sum::<usize>() as u32);
                 // Second bound, now that the template is decoded: time alone (the ground
                 // distance is at least lambda |dt|). It prunes most of what the centroids let
                 // through, for a merge of two sorted lists per joint.
@@ -903,7 +924,7 @@ impl<
                             sum,
                             lower,
                         });
-                        if !self.advance(&mut spent)? {
+                        if !self.advance(&mut left)? {
                             return Ok(());
                         }
                     }
@@ -913,37 +934,43 @@ impl<
         Ok(())
     }
 
-    /// Step the active joint sum while the frame's budget lasts (`spent` joint EMDs so far):
-    /// `true` when it finished (or there was none), `false` when the budget stopped it.
-    fn advance(&mut self, spent: &mut u32) -> Result<bool, StreamError> {
+    /// Step the active joint sum while the frame's work lasts (`left`, taken off as it is
+    /// done): `true` when it finished (or there was none), `false` when the budget stopped it.
+    fn advance(&mut self, left: &mut u32) -> Result<bool, StreamError> {
         let Some(mut a) = self.active.take() else {
             return Ok(true);
         };
+        if *left == 0 {
+            self.active = Some(a);
+            self.stats.budget_stops += 1;
+            return Ok(false);
+        }
         let n = self.joints;
-        loop {
-            if self.cfg.budget.is_some_and(|b| *spent >= b) {
+        let before = *left;
+        let win: [&[Feature]; J] = core::array::from_fn(|j| &self.win[j][..self.win_len[j]]);
+        let tpl: [&[Feature]; J] = core::array::from_fn(|j| &self.tpl[j][..self.tpl_len[j]]);
+        let step = a
+            .sum
+            .step(
+                &mut self.solver,
+                &win[..n],
+                &tpl[..n],
+                &self.weights[..n],
+                &self.grounds[..n],
+                &joint_bound(a.lower),
+                left,
+            )
+            .map_err(StreamError::Distance)?;
+        self.stats.emd_work += u64::from(before - *left);
+        match step {
+            Some(d) => {
+                self.settle(a.k, d, a.window);
+                Ok(true)
+            }
+            None => {
                 self.active = Some(a);
                 self.stats.budget_stops += 1;
-                return Ok(false);
-            }
-            *spent += 1;
-            self.stats.emds += 1;
-            let win: [&[Feature]; J] = core::array::from_fn(|j| &self.win[j][..self.win_len[j]]);
-            let tpl: [&[Feature]; J] = core::array::from_fn(|j| &self.tpl[j][..self.tpl_len[j]]);
-            let step = a
-                .sum
-                .step(
-                    &mut self.solver,
-                    &win[..n],
-                    &tpl[..n],
-                    &self.weights[..n],
-                    &self.grounds[..n],
-                    &joint_bound(a.lower),
-                )
-                .map_err(StreamError::Distance)?;
-            if let Some(d) = step {
-                self.settle(a.k, d, a.window);
-                return Ok(true);
+                Ok(false)
             }
         }
     }
@@ -1354,34 +1381,49 @@ mod tests {
         }
     }
 
+    /// The most EMD work one frame did, and the stats, over the test stream.
+    fn busiest_frame(t: &Owned, cfg: MatcherConfig) -> (u64, MatcherStats) {
+        let mut m = Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(t, cfg).unwrap();
+        let (mut before, mut most) = (0, 0);
+        for (i, f) in stream().iter().enumerate() {
+            m.feed(Instant::from_millis(i as i64 * 10), f).unwrap();
+            let work = m.stats().emd_work;
+            most = most.max(work - before);
+            before = work;
+        }
+        (most, m.stats())
+    }
+
     #[test]
-    fn a_budget_bounds_the_emds_of_a_frame_and_keeps_the_gestures() {
+    fn a_budget_bounds_the_work_of_a_frame_and_keeps_the_gestures() {
         let t = templates();
         let open = events_of(&t, MatcherConfig::default());
-        // A budget no evaluation reaches changes nothing.
+        let (open_most, open_stats) = busiest_frame(&t, MatcherConfig::default());
+        // A budget no frame reaches changes nothing.
         let loose = MatcherConfig {
-            budget: Some(10_000),
+            budget: Some(u32::MAX / 2),
             ..MatcherConfig::default()
         };
         assert_eq!(open, events_of(&t, loose));
-        for budget in [1, 2, 5] {
+        // The largest single step: an EMD's set-up at 64 points a side.
+        let step = 3 * 64 * 64 + 2 * 64;
+        // Budgets of a third and a half of the busiest unlimited frame.
+        for budget in [open_most / 3, open_most / 2] {
+            let budget = budget as u32;
             let cfg = MatcherConfig {
                 budget: Some(budget),
                 ..MatcherConfig::default()
             };
-            let mut m = Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(&t, cfg).unwrap();
-            let mut before = 0;
-            for (i, f) in stream().iter().enumerate() {
-                m.feed(Instant::from_millis(i as i64 * 10), f).unwrap();
-                let st = m.stats();
-                assert!(st.emds - before <= u64::from(budget), "frame {i}: {st:?}");
-                before = st.emds;
-            }
+            let (most, st) = busiest_frame(&t, cfg);
             assert!(
-                m.stats().budget_stops > 0,
-                "budget {budget}: {:?}",
-                m.stats()
+                most <= u64::from(budget) + step,
+                "budget {budget}: {most} {st:?}"
             );
+            assert!(
+                most < open_most,
+                "budget {budget}: {most} against {open_most}"
+            );
+            assert!(st.budget_stops > 0, "budget {budget}: {st:?}");
             // The same gestures fire, their windows ending within a few frames of the
             // unlimited matcher's (evaluations are stretched over frames, so curves are
             // sampled at other frames).
@@ -1393,6 +1435,7 @@ mod tests {
                 assert!(b.2 < 1.0);
             }
         }
+        assert_eq!(open_stats.budget_stops, 0);
         let cfg = MatcherConfig {
             budget: Some(0),
             ..MatcherConfig::default()

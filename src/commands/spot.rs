@@ -113,11 +113,13 @@ pub struct MatchArgs {
     #[arg(long, value_name = "G", default_value_t = 2.0, value_parser = gate)]
     pub motion_gate: f32,
 
-    /// Compute at most N joint EMDs in one frame (0: no limit).
+    /// Spend at most N units of evaluation work in one frame (0: no limit).
     ///
-    /// An evaluation the budget stops carries on at the next frames, so no frame costs more
-    /// than about N EMDs: for a real-time part (the Cortex-M4F example runs with 6 and hop 4).
-    /// Events may then be decided some frames later.
+    /// A unit is an EMD cost-matrix cell (set-up or pricing), with a charge per key point for
+    /// window features. An evaluation the budget stops carries on at the next frames, down to
+    /// one EMD's pivots, so no frame costs much more than N units: for a real-time part (the
+    /// Cortex-M4F example runs with 10,000 and hop 4, about 45 instructions a unit there).
+    /// Events may then be decided some frames later, and missed when every frame is busy.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub budget: u32,
 }

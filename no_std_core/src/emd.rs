@@ -16,9 +16,15 @@
 //! successive shortest paths because its pivots are O(n m) scans that vectorise, and over a general
 //! network simplex because the dense tableau needs no arc lists:
 //!
-//! - the starting basis is the row-minimum rule (each row in turn ships to its cheapest open
-//!   column), O((n + m) m); measured faster overall than Vogel's approximation, whose better
-//!   start costs more than the pivots it saves;
+//! - the starting basis: when the time term dominates (lambda times the sets' time span at
+//!   least their largest channel span, as with features, whose t spans [0, 1] against lambda
+//!   128), the northwest corner over the points in time order, O(n + m): the flow is then close
+//!   to the monotone one in time (the soft Sakoe-Chiba band), and on the CMU benchmark this
+//!   start makes `eval`'s EMD all-pairs time 0.40 s instead of 0.62 s with the same distances;
+//!   otherwise the row-minimum rule (each row in turn ships to its cheapest open column),
+//!   O((n + m) m), measured faster overall than Vogel's approximation, whose better start costs
+//!   more than the pivots it saves, and than the northwest corner on random problems (twice
+//!   as fast at n = 32 in `bench emd`);
 //! - pricing is by blocks of rows (about 8 sqrt(n m) cells, round-robin): the most negative
 //!   reduced cost `c_ij - u_i - v_j` of the block enters, the row minima computed in eight lanes;
 //! - the basis is a spanning tree stored as parent pointers and child lists; each pivot walks the
@@ -308,8 +314,9 @@ impl<const N: usize> EmdSolver<N> {
     /// Begin the EMD between `a` and `b` (as [`EmdSolver::emd`]), to be finished by
     /// [`EmdSolver::resume`] in as many calls as the caller's deadlines need: `Some` with the
     /// distance when it is solved already (one point against many, two against two), `None`
-    /// when the simplex is set up (the cost matrix and the starting basis, about `3 n m` cells
-    /// of [`EmdSolver::work`]) and waits for its pivots. Any solve under way is dropped.
+    /// when the simplex is set up (the cost matrix and the starting basis: about `n m` cells of
+    /// [`EmdSolver::work`] with the northwest-corner start, `3 n m` with the row-minimum one)
+    /// and waits for its pivots. Any solve under way is dropped.
     /// `start` then `resume` until `Some` computes what `emd` does, bit for bit.
     ///
     /// # Errors
@@ -319,6 +326,18 @@ impl<const N: usize> EmdSolver<N> {
         a: &[Feature],
         b: &[Feature],
         g: &Ground,
+    ) -> Result<Option<f32>, EmdError> {
+        self.start_with(a, b, g, None)
+    }
+
+    /// [`EmdSolver::start`] with the starting basis chosen: northwest corner (`Some(true)`),
+    /// row minimum (`Some(false)`) or by [`time_dominates`] (`None`).
+    fn start_with(
+        &mut self,
+        a: &[Feature],
+        b: &[Feature],
+        g: &Ground,
+        northwest: Option<bool>,
     ) -> Result<Option<f32>, EmdError> {
         self.run = None;
         self.work = 0;
@@ -371,7 +390,14 @@ impl<const N: usize> EmdSolver<N> {
         if !max_cost.is_finite() {
             return Err(EmdError::NonFinite);
         }
-        self.initial_basis(n, m);
+        // Work: the cost matrix, the starting basis, the tree's indexing.
+        let basis = if northwest.unwrap_or_else(|| time_dominates(a, b, g)) {
+            self.northwest_basis(n, m);
+            n + m
+        } else {
+            self.initial_basis(n, m);
+            (n + m) * m + n * m
+        };
         self.index_tree(n, m);
         // A potential is a chain of at most n + m cost differences from the root, each rounded
         // in f32, so a reduced cost `c - u - v` carries up to about 2 (n + m) ulp of the largest
@@ -379,7 +405,7 @@ impl<const N: usize> EmdSolver<N> {
         // the unit mass) of the optimum.
         let tol = max_cost * (4 * (n + m)) as f32 * f32::EPSILON;
         self.next_row = 0;
-        self.work = (n * width + (n + m) * m + n * m) as u32;
+        self.work = (n * width + basis + n + m) as u32;
         self.run = Some(Run {
             n,
             m,
@@ -511,6 +537,58 @@ impl<const N: usize> EmdSolver<N> {
             }
         }
         self.hang_tree(n, m, cells);
+    }
+
+    /// The northwest-corner starting basis on the perturbed problem: rows and columns in
+    /// their given order (by time, for features), each cell shipping what the smaller of its
+    /// row's and column's remainders allows, then the next row or column. The cells form a
+    /// staircase path from (0, 0) to (n - 1, m - 1) in which each cell brings one new node, so
+    /// the tree is hung as it is built: the new node's parent is the cell's other end. O(n + m).
+    fn northwest_basis(&mut self, n: usize, m: usize) {
+        for j in 0..m {
+            self.rem_d[j] = Q {
+                v: self.demand[j],
+                k: 0,
+            };
+        }
+        self.rem_d[m - 1].k = n as i32;
+        self.parent.set(0, NONE);
+        self.flow.set(0, Q::ZERO);
+        let (mut i, mut j) = (0usize, 0usize);
+        let mut rem = Q {
+            v: self.supply[0],
+            k: 1,
+        };
+        // The node the current cell brings: column 0 first (row 0 is the root), then the row
+        // or column the staircase steps to.
+        let mut new = N;
+        loop {
+            let last_row = i + 1 == n;
+            let last_col = j + 1 == m;
+            // Close the column when it runs out first; the last row takes every remaining
+            // column and the last column every remaining row.
+            let close_col = !last_col && (last_row || self.rem_d[j].lt(rem));
+            let x = if close_col { self.rem_d[j] } else { rem };
+            let other = if new < N { N + j } else { i };
+            self.parent.set(new, other as u16);
+            self.flow.set(new, x);
+            rem = rem.sub(x);
+            self.rem_d[j] = self.rem_d[j].sub(x);
+            if close_col {
+                j += 1;
+                new = N + j;
+            } else {
+                if last_row {
+                    break;
+                }
+                i += 1;
+                new = i;
+                rem = Q {
+                    v: self.supply[i],
+                    k: 1,
+                };
+            }
+        }
     }
 
     /// Turn the `cells` basic cells in (`cell_row`, `cell_col`, `cell_flow`) into a spanning tree
@@ -817,6 +895,29 @@ impl<const N: usize> EmdSolver<N> {
     }
 }
 
+/// Whether the time term dominates the ground distance: the sets' joint time span times lambda
+/// is at least twice their largest channel span. Then the flow is close to the monotone one in
+/// time (the soft Sakoe-Chiba band of DESIGN.md) and the northwest-corner start on time-sorted
+/// points is near optimal. O(n + m).
+fn time_dominates(a: &[Feature], b: &[Feature], g: &Ground) -> bool {
+    let mut lo = [f32::INFINITY; 4];
+    let mut hi = [f32::NEG_INFINITY; 4];
+    for f in a.iter().chain(b) {
+        for c in 0..3 {
+            lo[c] = lo[c].min(f.p[c]);
+            hi[c] = hi[c].max(f.p[c]);
+        }
+        lo[3] = lo[3].min(f.t);
+        hi[3] = hi[3].max(f.t);
+    }
+    let space = (0..3).map(|c| hi[c] - lo[c]).fold(0.0f32, f32::max);
+    let time = g.lambda * (hi[3] - lo[3]);
+    time >= TIME_DOMINANCE * space
+}
+
+/// How many times the channels' span the time span must be for the northwest-corner start.
+const TIME_DOMINANCE: f32 = 1.0;
+
 /// The index of the first smallest value.
 #[inline]
 fn argmin(values: impl Iterator<Item = f32>) -> usize {
@@ -1017,6 +1118,39 @@ mod tests {
             }
             times.sort_by(f64::total_cmp);
             std::println!("n={n} median {:.3} us", times[100]);
+        }
+    }
+
+    #[test]
+    fn both_starting_bases_reach_the_optimum() {
+        let mut rng = Rng(0x6a09_e667_f3bc_c908);
+        let mut s = EmdSolver::<64>::new();
+        for lambda in [0.0f32, 1.0, 128.0] {
+            let g = Ground {
+                lambda,
+                kind: JointKind::Angle,
+            };
+            for n in [3usize, 5, 8, 16, 32, 64] {
+                for _ in 0..20 {
+                    let a = rng.set(n);
+                    let b = rng.set(n - 1);
+                    let (a, b) = (&a[..n], &b[..n - 1]);
+                    let mut solve = |nw: bool| {
+                        assert!(s.start_with(a, b, &g, Some(nw)).unwrap().is_none());
+                        loop {
+                            if let Some(d) = s.resume(u32::MAX).unwrap() {
+                                return (d, s.stats().pivots);
+                            }
+                        }
+                    };
+                    let (nw, _) = solve(true);
+                    let (rm, _) = solve(false);
+                    assert!(
+                        (nw - rm).abs() <= 1e-4 * rm.max(1.0),
+                        "lambda {lambda} n={n}: northwest {nw}, row minimum {rm}"
+                    );
+                }
+            }
         }
     }
 

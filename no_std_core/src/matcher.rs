@@ -413,6 +413,10 @@ impl<
         "matcher capacities too small"
     );
 
+    /// An empty simplifier, repeated into the matcher's array without a temporary on the stack
+    /// (a `from_fn` built it on the stack first: 12.8 kB of the firmware's construction peak).
+    const FRESH: Incremental<P> = Incremental::new();
+
     /// A matcher over `templates` with `cfg`.
     ///
     /// # Errors
@@ -456,44 +460,6 @@ impl<
         if !(lambda.is_finite() && lambda >= 0.0 && eps.is_finite() && eps >= 0.0) {
             return Err(StreamError::BadConfig);
         }
-        let mut m = Matcher {
-            templates,
-            cfg,
-            joints,
-            weights: [0.0; J],
-            grounds: [Ground {
-                lambda,
-                kind: JointKind::Angle,
-            }; J],
-            eps2: eps * eps,
-            unwrap: [[AngleUnwrapper::new(); 3]; J],
-            simp: core::array::from_fn(|_| Incremental::new()),
-            times: [Instant::ZERO; W],
-            raw: [[[0.0; 3]; J]; R],
-            next: 0,
-            tracks: [IDLE; K],
-            solver: EmdSolver::new(),
-            win: [[Feature::default(); P]; J],
-            win_len: [0; J],
-            tpl: [[Feature::default(); P]; J],
-            tpl_len: [0; J],
-            win_at: None,
-            win_centroids: [Centroid::default(); J],
-            win_motion: 0.0,
-            tpl_motion: [0.0; K],
-            tpl_centroids: [[Centroid::default(); J]; K],
-            best: [(f32::INFINITY, NO_WINDOW); K],
-            pending: [0; K],
-            active: None,
-            batch: [[0.0; 3]; R],
-            kinds: [JointKind::Angle; J],
-            frame: [[0.0; 3]; J],
-            tpl_frame: [[0.0; 3]; J],
-            springs: [Spring::default(); K],
-            held: heapless::Vec::new(),
-            released: None,
-            stats: MatcherStats::default(),
-        };
         if let Some(c) = cfg.compete {
             if !(0.0..=1.0).contains(&c.overlap) {
                 return Err(StreamError::BadConfig);
@@ -506,15 +472,30 @@ impl<
         {
             return Err(StreamError::BadConfig);
         }
+        // Everything the templates give is computed into locals first and the matcher is built
+        // last, in one expression, so that it is written where the caller keeps it: a matcher
+        // built first and filled in would be a second copy on the stack (the firmware's
+        // construction peak).
+        let mut weights = [0.0; J];
+        let mut grounds = [Ground {
+            lambda,
+            kind: JointKind::Angle,
+        }; J];
+        let mut kinds = [JointKind::Angle; J];
         for j in 0..joints {
             let w = templates.weight(j);
             if !(w.is_finite() && w >= 0.0) {
                 return Err(StreamError::BadConfig);
             }
-            m.weights[j] = w;
-            m.grounds[j].kind = templates.kind(j);
-            m.kinds[j] = templates.kind(j);
+            weights[j] = w;
+            grounds[j].kind = templates.kind(j);
+            kinds[j] = templates.kind(j);
         }
+        let mut springs = [Spring::default(); K];
+        let mut tpl = [[Feature::default(); P]; J];
+        let mut tpl_len = [0; J];
+        let mut tpl_centroids = [[Centroid::default(); J]; K];
+        let mut tpl_motion = [0.0; K];
         let max_scale = scales.iter().fold(0.0f32, |a, &s| a.max(s));
         for k in 0..count {
             let frames = templates.frames(k);
@@ -527,7 +508,7 @@ impl<
                 if !(th.is_finite() && th >= 0.0) {
                     return Err(StreamError::BadConfig);
                 }
-                m.springs[k] = match Spring::new(templates.spring_frames(k), th) {
+                springs[k] = match Spring::new(templates.spring_frames(k), th) {
                     Ok(s) => s,
                     Err(crate::error::SpringError::CapacityExceeded { capacity }) => {
                         return Err(StreamError::CapacityExceeded {
@@ -549,13 +530,47 @@ impl<
             if cfg.mode == FeatureMode::Batch && longest > R as u64 {
                 return Err(StreamError::BadConfig);
             }
-            m.load_template(k)?;
+            decode(templates, k, &mut tpl[..joints], &mut tpl_len[..joints])?;
             for j in 0..joints {
-                m.tpl_centroids[k][j] = Centroid::of(&m.tpl[j][..m.tpl_len[j]], &m.grounds[j]);
+                tpl_centroids[k][j] = Centroid::of(&tpl[j][..tpl_len[j]], &grounds[j]);
             }
-            m.tpl_motion[k] = motion(&m.tpl[..joints], &m.tpl_len[..joints], &m.weights[..joints]);
+            tpl_motion[k] = motion(&tpl[..joints], &tpl_len[..joints], &weights[..joints]);
         }
-        Ok(m)
+        Ok(Matcher {
+            templates,
+            cfg,
+            joints,
+            weights,
+            grounds,
+            eps2: eps * eps,
+            unwrap: [[AngleUnwrapper::new(); 3]; J],
+            simp: [Self::FRESH; J],
+            times: [Instant::ZERO; W],
+            raw: [[[0.0; 3]; J]; R],
+            next: 0,
+            tracks: [IDLE; K],
+            solver: EmdSolver::new(),
+            win: [[Feature::default(); P]; J],
+            win_len: [0; J],
+            tpl,
+            tpl_len,
+            win_at: None,
+            win_centroids: [Centroid::default(); J],
+            win_motion: 0.0,
+            tpl_motion,
+            tpl_centroids,
+            best: [(f32::INFINITY, NO_WINDOW); K],
+            pending: [0; K],
+            active: None,
+            batch: [[0.0; 3]; R],
+            kinds,
+            frame: [[0.0; 3]; J],
+            tpl_frame: [[0.0; 3]; J],
+            springs,
+            held: heapless::Vec::new(),
+            released: None,
+            stats: MatcherStats::default(),
+        })
     }
 
     /// Counters since the matcher was made.
@@ -570,10 +585,13 @@ impl<
 
     /// Decode template `k` into the template scratch.
     fn load_template(&mut self, k: usize) -> Result<(), StreamError> {
-        for j in 0..self.joints {
-            self.tpl_len[j] = self.templates.features(k, j, &mut self.tpl[j])?;
-        }
-        Ok(())
+        let n = self.joints;
+        decode(
+            self.templates,
+            k,
+            &mut self.tpl[..n],
+            &mut self.tpl_len[..n],
+        )
     }
 
     /// Feed one frame: its capture time and one sample per joint (angles raw, in degrees: the
@@ -1079,6 +1097,19 @@ pub fn motion<const P: usize>(sets: &[[Feature; P]], lens: &[usize], weights: &[
         total += w * path;
     }
     total
+}
+
+/// Decode template `k`'s features, joint by joint, into `out` and their counts into `lens`.
+fn decode<T: Templates, const P: usize>(
+    templates: &T,
+    k: usize,
+    out: &mut [[Feature; P]],
+    lens: &mut [usize],
+) -> Result<(), StreamError> {
+    for (j, (set, len)) in out.iter_mut().zip(lens.iter_mut()).enumerate() {
+        *len = templates.features(k, j, set)?;
+    }
+    Ok(())
 }
 
 /// Joint j's lower bound from the per-joint bounds (NaN counts 0, always valid).

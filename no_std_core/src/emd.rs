@@ -320,7 +320,8 @@ impl<const N: usize> EmdSolver<N> {
     /// `start` then `resume` until `Some` computes what `emd` does, bit for bit.
     ///
     /// # Errors
-    /// As [`EmdSolver::emd`], but [`EmdError::IterationLimit`] (from `resume`).
+    /// As [`EmdSolver::emd`]'s, except [`EmdError::IterationLimit`], which only `resume`
+    /// returns.
     pub fn start(
         &mut self,
         a: &[Feature],

@@ -2,7 +2,10 @@
 //!
 //! `bench emd` times the core's exact EMD on random problems of the kind the peers were measured
 //! on (issue 2): per side n points with all four coordinates uniform in [0, 100), lambda 1, masses
-//! uniform in (0, 1] normalised to sum 1; the median time per call over many problems.
+//! uniform in (0, 1] normalised to sum 1; the median time per call over many problems. A second
+//! column times problems shaped like motion features: per side n key points of a random walk in
+//! three angles (steps of up to 20 degrees), `t` evenly spaced over [0, 1], masses by the
+//! feature rule (half of each neighbouring segment), the paper's lambda 128, angle channels.
 //!
 //! `bench dtw` times the core's banded DTW the way the issue's peers were measured (issue 4): two
 //! random series of `len` frames, one linear joint of `channels` channels (the rest padded with
@@ -138,23 +141,49 @@ pub fn random_features(rng: &mut fastrand::Rng, n: usize) -> Vec<Feature> {
     v
 }
 
-/// Median microseconds per EMD call for each size.
+/// A feature set shaped like a joint's key points: a random walk in three angles (steps uniform
+/// in [-20, 20) degrees), `t = i / (n - 1)`, masses half of each neighbouring segment.
+pub fn walk_features(rng: &mut fastrand::Rng, n: usize) -> Vec<Feature> {
+    let mut p = [0.0f32; 3];
+    let last = n.saturating_sub(1).max(1) as f32;
+    (0..n)
+        .map(|i| {
+            p.iter_mut().for_each(|v| *v += (rng.f32() - 0.5) * 40.0);
+            let m = if i == 0 || i + 1 == n { 0.5 } else { 1.0 } / last;
+            Feature::new(p, i as f32 / last, m)
+        })
+        .collect()
+}
+
+/// The two problem families of `bench emd`.
+#[derive(Debug, Clone, Copy)]
+pub enum Family {
+    /// The peers' random problems: coordinates uniform in [0, 100), lambda 1.
+    Uniform,
+    /// Motion-feature-like problems: [`walk_features`], lambda 128, angles.
+    Features,
+}
+
+/// Median microseconds per EMD call for each size: (size, uniform problems, feature-like ones).
 ///
 /// Each size is solved by a solver of capacity 16, 64 or 128, the smallest that holds it, as a
 /// caller sizes its solver to its data (the solver's fixed arrays are sized by its capacity).
-pub fn time_emd(sizes: &[u16], problems: u32, seed: u64) -> Result<Vec<(u16, f64)>, Error> {
+pub fn time_emd(sizes: &[u16], problems: u32, seed: u64) -> Result<Vec<(u16, f64, f64)>, Error> {
     let mut rng = fastrand::Rng::with_seed(seed);
     let mut s16 = Box::new(EmdSolver::<16>::new());
     let mut s64 = Box::new(EmdSolver::<64>::new());
     let mut s128 = Box::new(EmdSolver::<128>::new());
     let mut out = Vec::with_capacity(sizes.len());
     for &n in sizes {
-        let us = match n {
-            0..=16 => time_size(&mut s16, &mut rng, n.into(), problems)?,
-            17..=64 => time_size(&mut s64, &mut rng, n.into(), problems)?,
-            _ => time_size(&mut s128, &mut rng, n.into(), problems)?,
-        };
-        out.push((n, us));
+        let mut us = [0.0; 2];
+        for (u, family) in us.iter_mut().zip([Family::Uniform, Family::Features]) {
+            *u = match n {
+                0..=16 => time_size(&mut s16, &mut rng, n.into(), problems, family)?,
+                17..=64 => time_size(&mut s64, &mut rng, n.into(), problems, family)?,
+                _ => time_size(&mut s128, &mut rng, n.into(), problems, family)?,
+            };
+        }
+        out.push((n, us[0], us[1]));
     }
     Ok(out)
 }
@@ -165,17 +194,28 @@ fn time_size<const N: usize>(
     rng: &mut fastrand::Rng,
     n: usize,
     problems: u32,
+    family: Family,
 ) -> Result<f64, Error> {
-    let ground = Ground {
-        lambda: 1.0,
-        kind: JointKind::Linear,
+    let ground = match family {
+        Family::Uniform => Ground {
+            lambda: 1.0,
+            kind: JointKind::Linear,
+        },
+        Family::Features => Ground {
+            lambda: morphmatch_core::emd::DEFAULT_LAMBDA,
+            kind: JointKind::Angle,
+        },
+    };
+    let set = |rng: &mut fastrand::Rng| match family {
+        Family::Uniform => random_features(rng, n),
+        Family::Features => walk_features(rng, n),
     };
     // Enough repetitions that one timing spans about 20 µs or more.
     let reps = (2000 / (n * n)).clamp(1, 200);
     let mut times = Vec::with_capacity(problems as usize);
     for _ in 0..problems {
-        let a = random_features(rng, n);
-        let b = random_features(rng, n);
+        let a = set(rng);
+        let b = set(rng);
         solver
             .emd(&a, &b, &ground)
             .map_err(|e| Error::new(e).context("emd"))?;
@@ -197,15 +237,25 @@ fn emd(a: &EmdArgs) -> Result<u8, Error> {
     let rows = time_emd(&a.sizes, a.problems, a.seed)?;
     let mut w = io::stdout().lock();
     if a.json {
-        let map: serde_json::Map<String, serde_json::Value> = rows
-            .iter()
-            .map(|&(n, us)| (n.to_string(), serde_json::json!(round3(us))))
-            .collect();
-        writeln!(w, "{}", serde_json::json!({ "emd_us": map }))?;
+        let map =
+            |pick: fn(&(u16, f64, f64)) -> f64| -> serde_json::Map<String, serde_json::Value> {
+                rows.iter()
+                    .map(|r| (r.0.to_string(), serde_json::json!(round3(pick(r)))))
+                    .collect()
+            };
+        writeln!(
+            w,
+            "{}",
+            serde_json::json!({ "emd_us": map(|r| r.1), "emd_features_us": map(|r| r.2) })
+        )?;
     } else {
-        writeln!(w, "{:>6}  {:>12}", "n = m", "median µs")?;
-        for (n, us) in rows {
-            writeln!(w, "{n:>6}  {us:>12.3}")?;
+        writeln!(
+            w,
+            "{:>6}  {:>12}  {:>12}",
+            "n = m", "median µs", "features µs"
+        )?;
+        for (n, us, fus) in rows {
+            writeln!(w, "{n:>6}  {us:>12.3}  {fus:>12.3}")?;
         }
     }
     Ok(EXIT_OK)

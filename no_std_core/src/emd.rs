@@ -16,12 +16,12 @@
 //! successive shortest paths because its pivots are O(n m) scans that vectorise, and over a general
 //! network simplex because the dense tableau needs no arc lists:
 //!
-//! - the starting basis: when the time term dominates (lambda times the sets' time span at
-//!   least their largest channel span, as with features, whose t spans [0, 1] against lambda
-//!   128), the northwest corner over the points in time order, O(n + m): the flow is then close
-//!   to the monotone one in time (the soft Sakoe-Chiba band), and on the CMU benchmark this
-//!   start makes `eval`'s EMD all-pairs time 0.40 s instead of 0.62 s with the same distances;
-//!   otherwise the row-minimum rule (each row in turn ships to its cheapest open column),
+//! - the starting basis: for sets in time order whose time term counts (lambda times their time
+//!   span at least a quarter of their largest channel span, as with features, whose t spans
+//!   [0, 1] against lambda 128), the northwest corner over the points in time order, O(n + m):
+//!   the flow is then close to the monotone one in time (the soft Sakoe-Chiba band), and on the
+//!   CMU benchmark this start makes `eval`'s EMD all-pairs time 0.35 s instead of 0.62 s with
+//!   the same distances; otherwise the row-minimum rule (each row in turn ships to its cheapest open column),
 //!   O((n + m) m), measured faster overall than Vogel's approximation, whose better start costs
 //!   more than the pivots it saves, and than the northwest corner on random problems (twice
 //!   as fast at n = 32 in `bench emd`);
@@ -896,28 +896,36 @@ impl<const N: usize> EmdSolver<N> {
     }
 }
 
-/// Whether the time term dominates the ground distance: the sets' joint time span times lambda
-/// is at least twice their largest channel span. Then the flow is close to the monotone one in
-/// time (the soft Sakoe-Chiba band of DESIGN.md) and the northwest-corner start on time-sorted
-/// points is near optimal. O(n + m).
+/// Whether the northwest-corner start suits the problem: both sets in time order (as features
+/// are) and the time term weighing at least [`TIME_SHARE`] of the largest channel span (lambda
+/// times the sets' joint time span against it). The optimal flow is then close to the monotone
+/// one in time (the soft Sakoe-Chiba band of DESIGN.md), which the northwest corner is. O(n + m).
 fn time_dominates(a: &[Feature], b: &[Feature], g: &Ground) -> bool {
-    let mut lo = [f32::INFINITY; 4];
-    let mut hi = [f32::NEG_INFINITY; 4];
+    let sorted = |s: &[Feature]| s.windows(2).all(|w| w[0].t <= w[1].t);
+    if !(sorted(a) && sorted(b)) {
+        return false;
+    }
+    let mut lo = [f32::INFINITY; 3];
+    let mut hi = [f32::NEG_INFINITY; 3];
     for f in a.iter().chain(b) {
         for c in 0..3 {
             lo[c] = lo[c].min(f.p[c]);
             hi[c] = hi[c].max(f.p[c]);
         }
-        lo[3] = lo[3].min(f.t);
-        hi[3] = hi[3].max(f.t);
     }
     let space = (0..3).map(|c| hi[c] - lo[c]).fold(0.0f32, f32::max);
-    let time = g.lambda * (hi[3] - lo[3]);
-    time >= TIME_DOMINANCE * space
+    let (t0, t1) = (a[0].t.min(b[0].t), a[a.len() - 1].t.max(b[b.len() - 1].t));
+    g.lambda * (t1 - t0) >= TIME_SHARE * space
 }
 
-/// How many times the channels' span the time span must be for the northwest-corner start.
-const TIME_DOMINANCE: f32 = 1.0;
+/// The least weight of the time term, against the largest channel span, for the
+/// northwest-corner start. On time-ordered sets the northwest corner was the faster start in
+/// every measurement, and requiring the time term to be at least the span (1) cost speed:
+/// `bench emd`'s feature-like problems at n = 32 took 21.2 µs with the northwest corner always,
+/// 29.3 µs at 1; the CMU benchmark's EMD all pairs 0.40 s against 0.42 s. A small share keeps
+/// the row minimum where time hardly counts (lambda 0); on unordered sets (`bench emd`'s uniform
+/// problems) the northwest corner is twice as slow, so they keep it too.
+const TIME_SHARE: f32 = 0.25;
 
 /// The index of the first smallest value.
 #[inline]

@@ -15,7 +15,9 @@
 //!
 //! # Files written to DIR (all little-endian)
 //!
-//! `pack.mmpk`: a copy of the pack. `stream.bin`:
+//! `pack.mmpk`: the pack without its templates' raw frames for SPRING (the firmware runs the
+//! EMD only, so they would be flash it never reads; everything else is the pack's, and `spot`
+//! on either gives the same events). `stream.bin`:
 //!
 //! ```text
 //! magic "MMFS" | version u16 = 3 | joints u16 (J) | recordings u16 | reserved u16 = 0
@@ -43,7 +45,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use morphmatch_core::error::StreamError;
 use morphmatch_core::matcher::{FeatureMode, Matcher, MatcherConfig, Metric};
-use morphmatch_core::motion::{Instant, Sample};
+use morphmatch_core::motion::{Feature, Instant, Sample};
 use morphmatch_core::pack::Pack;
 
 use crate::cli::{Error, EXIT_OK};
@@ -52,6 +54,7 @@ use crate::commands::spot::{
 };
 use crate::commands::ReadArgs;
 use crate::spotting::{new_matcher, replay, SpotEvent, WithThresholds};
+use crate::spotting::{Template, TemplateSet};
 
 /// Joints of the firmware's matcher.
 pub const FW_JOINTS: usize = 6;
@@ -119,9 +122,10 @@ pub fn run(a: &EmbedArgs) -> Result<u8, Error> {
              thresholds: --metric spring, --batch and --threshold-scale are not supported",
         ));
     }
-    let bytes = read_pack_bytes(&a.templates)?;
-    let pack = parse_pack(&bytes, &a.templates)?;
+    let original = read_pack_bytes(&a.templates)?;
+    let pack = parse_pack(&original, &a.templates)?;
     let ctx = a.templates.display().to_string();
+    let bytes = emd_only(&pack).map_err(|e| e.context(ctx.clone()))?;
     let fw_pack = Pack::<FW_TEMPLATES>::parse(&bytes).map_err(|e| {
         Error::new(e).context(format!(
             "{ctx}: the firmware holds {FW_TEMPLATES} templates"
@@ -213,6 +217,43 @@ pub fn run(a: &EmbedArgs) -> Result<u8, Error> {
 }
 
 /// The frames through a matcher of the firmware's capacities, as the firmware feeds them.
+/// The pack `pack` re-emitted without the templates' SPRING frames (their SPRING thresholds
+/// stay, unused): what the EMD firmware embeds.
+fn emd_only<const K: usize>(pack: &Pack<'_, K>) -> Result<Vec<u8>, Error> {
+    let joints = pack.joints();
+    let infos: Vec<_> = (0..joints).filter_map(|j| pack.joint(j)).collect();
+    let mut templates = Vec::with_capacity(pack.templates());
+    for k in 0..pack.templates() {
+        let t = pack
+            .template(k)
+            .ok_or_else(|| Error::new(format!("template {k} is missing")))?;
+        let mut features = Vec::with_capacity(joints);
+        for j in 0..joints {
+            let mut set = vec![Feature::default(); t.key_points(j).unwrap_or(0)];
+            let n = t.features(j, &mut set).map_err(Error::new)?;
+            set.truncate(n);
+            features.push(set);
+        }
+        templates.push(Template {
+            label: t.label().to_string(),
+            threshold: t.threshold(),
+            frames: t.frames(),
+            features,
+            spring: Vec::new(),
+            spring_threshold: t.spring_threshold(),
+        });
+    }
+    crate::templates::emit(&TemplateSet {
+        names: infos.iter().map(|i| i.name.to_string()).collect(),
+        kinds: infos.iter().map(|i| i.kind).collect(),
+        weights: infos.iter().map(|i| i.weight).collect(),
+        lambda: pack.lambda(),
+        epsilon: pack.epsilon(),
+        fps: f64::from(pack.fps()),
+        templates,
+    })
+}
+
 fn firmware_replay(
     pack: &Pack<'_, FW_TEMPLATES>,
     cfg: MatcherConfig,
@@ -354,6 +395,54 @@ fn expected_bytes(recs: &[Recording]) -> Result<Vec<u8>, Error> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_firmware_pack_drops_only_the_spring_frames() {
+        use morphmatch_core::matcher::Templates;
+        let f = |x: f32, t: f32, m: f32| Feature::new([x, 0.0, 0.0], t, m);
+        let set = TemplateSet {
+            names: vec!["a".into(), "b".into()],
+            kinds: vec![morphmatch_core::JointKind::Angle; 2],
+            weights: vec![1.0, 0.5],
+            lambda: 128.0,
+            epsilon: 10.0,
+            fps: 120.0,
+            templates: (0..3)
+                .map(|k| Template {
+                    label: format!("g{k}"),
+                    threshold: 10.0 + k as f32,
+                    frames: 40,
+                    features: vec![
+                        vec![f(0.0, 0.0, 0.25), f(k as f32, 0.5, 0.5), f(3.0, 1.0, 0.25)],
+                        vec![f(1.0, 0.0, 0.5), f(2.0, 1.0, 0.5)],
+                    ],
+                    spring: vec![[k as f32, 1.0, 2.0]; 80],
+                    spring_threshold: 5.0,
+                })
+                .collect(),
+        };
+        let bytes = crate::templates::emit(&set).unwrap();
+        let pack = Pack::<8>::parse(&bytes).unwrap();
+        let small = emd_only(&pack).unwrap();
+        assert!(small.len() < bytes.len());
+        let fw = Pack::<8>::parse(&small).unwrap();
+        let (mut a, mut b) = ([Feature::default(); 8], [Feature::default(); 8]);
+        assert_eq!(fw.joints(), 2);
+        assert_eq!((fw.lambda(), fw.epsilon(), fw.fps()), (128.0, 10.0, 120.0));
+        for k in 0..3 {
+            assert_eq!(fw.label(k), pack.label(k));
+            assert_eq!(fw.threshold(k), pack.threshold(k));
+            assert_eq!(fw.frames(k), pack.frames(k));
+            assert_eq!(fw.spring_frames(k), 0);
+            assert_eq!(pack.spring_frames(k), 40);
+            for j in 0..2 {
+                let n = fw.features(k, j, &mut a).unwrap();
+                assert_eq!(pack.features(k, j, &mut b).unwrap(), n);
+                assert_eq!(a[..n], b[..n]);
+                assert_eq!(fw.weight(j), pack.weight(j));
+            }
+        }
+    }
 
     fn event(template: usize, distance: f32) -> SpotEvent {
         SpotEvent {

@@ -361,16 +361,7 @@ impl Clip {
                     if f == 0.0 || k + 1 >= src {
                         return a;
                     }
-                    let b = s[k + 1];
-                    let mut o = [0.0; 3];
-                    for c in 0..3 {
-                        let d = match kind {
-                            JointKind::Angle => wrap180(b[c] - a[c]),
-                            JointKind::Linear => b[c] - a[c],
-                        };
-                        o[c] = a[c] + d * f;
-                    }
-                    o
+                    interpolate(&a, &s[k + 1], kind, f)
                 })
                 .collect()
         };
@@ -443,6 +434,20 @@ impl Clip {
             })
             .collect()
     }
+}
+
+/// The sample a fraction `f` of the way from `a` to `b`: `a + (b - a) f`, angle channels along
+/// the shorter arc (`a + wrap180(b - a) f`).
+pub fn interpolate(a: &Sample, b: &Sample, kind: JointKind, f: f32) -> Sample {
+    let mut o = [0.0; 3];
+    for c in 0..3 {
+        let d = match kind {
+            JointKind::Angle => wrap180(b[c] - a[c]),
+            JointKind::Linear => b[c] - a[c],
+        };
+        o[c] = a[c] + d * f;
+    }
+    o
 }
 
 /// Collects a stream's frames into a [`Clip`].

@@ -58,13 +58,14 @@ use std::time::{Duration, Instant as WallClock};
 use crossbeam_channel::{bounded, select, Receiver, Sender, TryRecvError, TrySendError};
 use morphmatch_core::error::StreamError;
 use morphmatch_core::matcher::{MatcherConfig, Templates};
-use morphmatch_core::motion::{wrap180, Instant, JointKind, Sample};
+use morphmatch_core::motion::{Instant, JointKind, Sample};
 
 use crate::cli::Error;
 use crate::formats::csv::CsvReader;
 use crate::formats::{
     open_stream, FormatError, MotionStream, ReadOptions, StreamFrame, StreamHeader,
 };
+use crate::motion::interpolate;
 use crate::serial::{SerialConfig, SerialCounters, SerialLines};
 use crate::spotting::{new_matcher, SpotEvent, WithThresholds};
 
@@ -741,17 +742,7 @@ impl Resampler {
                     pj.iter()
                         .zip(&joints)
                         .zip(&self.kinds)
-                        .map(|((a, b), kind)| {
-                            let mut o = [0.0; 3];
-                            for c in 0..3 {
-                                let d = match kind {
-                                    JointKind::Angle => wrap180(b[c] - a[c]),
-                                    JointKind::Linear => b[c] - a[c],
-                                };
-                                o[c] = a[c] + d * f;
-                            }
-                            o
-                        })
+                        .map(|((a, b), &kind)| interpolate(a, b, kind, f))
                         .collect()
                 }
                 _ => joints.clone(),

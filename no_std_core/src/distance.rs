@@ -288,14 +288,20 @@ pub fn motion_distance_with_bounds<const N: usize>(
     if lower.len() != a.len() {
         return Err(DistanceError::JointCountMismatch);
     }
-    distance_with(solver, a, b, weights, grounds, bound, |k| {
+    distance_with(solver, a, b, weights, grounds, bound, given_bounds(lower))
+}
+
+/// Joint k's lower bound from per-joint bounds given by the caller: `lower[k]`, NaN counted as 0
+/// (always valid).
+pub(crate) fn given_bounds(lower: &[f32]) -> impl Fn(usize) -> f32 + '_ {
+    move |k| {
         let l = lower[k];
         if l.is_nan() {
             0.0
         } else {
             l
         }
-    })
+    }
 }
 
 /// The motion distance with `joint_bound(k)` as joint k's (unweighted) lower bound.

@@ -58,7 +58,7 @@
 //! [`Templates`] trait (a zero-copy pack in flash, say) and decoded into a scratch buffer one at a
 //! time. Nothing allocates; no input panics: a bad frame is an error and is ignored.
 
-use crate::distance::{time_bound, Centroid, Distance, JointSum};
+use crate::distance::{given_bounds, time_bound, Centroid, Distance, JointSum};
 use crate::dtw::FrameMetric;
 use crate::emd::{EmdSolver, Ground};
 use crate::error::{Capacity, StreamError};
@@ -930,7 +930,7 @@ impl<
                     &self.weights[..n],
                     &self.grounds[..n],
                     bound,
-                    &joint_bound(lower),
+                    &given_bounds(&lower),
                 )
                 .map_err(StreamError::Distance)?;
                 match started {
@@ -975,7 +975,7 @@ impl<
                 &tpl[..n],
                 &self.weights[..n],
                 &self.grounds[..n],
-                &joint_bound(a.lower),
+                &given_bounds(&a.lower),
                 left,
             )
             .map_err(StreamError::Distance)?;
@@ -1110,18 +1110,6 @@ fn decode<T: Templates, const P: usize>(
         *len = templates.features(k, j, set)?;
     }
     Ok(())
-}
-
-/// Joint j's lower bound from the per-joint bounds (NaN counts 0, always valid).
-fn joint_bound<const J: usize>(lower: [f32; J]) -> impl Fn(usize) -> f32 {
-    move |j| {
-        let l = lower[j];
-        if l.is_nan() {
-            0.0
-        } else {
-            l
-        }
-    }
 }
 
 /// Whether windows `a` and `b` (start, end) intersect by at least `share` of the shorter one.

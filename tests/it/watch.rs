@@ -19,11 +19,18 @@ fn tmp(name: &str) -> PathBuf {
 
 /// A pack of walks, runs and jumps of the bundled clips.
 fn pack(name: &str) -> PathBuf {
+    pack_with(name, &[])
+}
+
+/// [`pack`], `templates build` given the flags `extra` too.
+fn pack_with(name: &str, extra: &[&str]) -> PathBuf {
     let m = tmp(&format!("{name}.csv"));
     crate::fixtures::write_demo_manifest(&m);
     let p = tmp(&format!("{name}.mmpk"));
     let out = bin()
-        .args(["templates", "build", "--manifest"])
+        .args(["templates", "build"])
+        .args(extra)
+        .arg("--manifest")
         .arg(&m)
         .arg("-o")
         .arg(&p)
@@ -182,21 +189,7 @@ fn watch_a_file_and_spot_it_agree() {
 #[test]
 fn watch_resamples_to_the_pack_rate_as_spot_does() {
     // A pack at 60 Hz (its examples read with --fps 60) against a 120 Hz clip: both resample.
-    let m = tmp("sixty.csv");
-    crate::fixtures::write_demo_manifest(&m);
-    let p = tmp("sixty.mmpk");
-    let out = bin()
-        .args(["templates", "build", "--fps", "60", "--manifest"])
-        .arg(&m)
-        .arg("-o")
-        .arg(&p)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let p = pack_with("sixty", &["--fps", "60"]);
     // 317 frames at 120 Hz span 316 periods: 158 at 60 Hz, so batch and streaming resampling
     // take the same frames.
     let clip = demo("07_01.bvh");

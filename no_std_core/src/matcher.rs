@@ -649,8 +649,13 @@ impl<
             }
         } else {
             let count = self.templates.count();
-            let idle = self.pending[..count].iter().all(|&p| p == 0);
-            if idle && frame % u64::from(self.cfg.hop) == 0 {
+            // The last evaluation is finished when no scale is left to start and no joint sum
+            // is under way (a suspended sum may be a template's last window).
+            let idle = self.active.is_none() && self.pending[..count].iter().all(|&p| p == 0);
+            if idle {
+                if frame % u64::from(self.cfg.hop) != 0 {
+                    return Ok(self.compete(found, frame, false));
+                }
                 // A new evaluation: every scale of every template.
                 let all = (1u8 << self.cfg.scale_count) - 1;
                 for k in 0..count {
@@ -659,7 +664,9 @@ impl<
                 }
             }
             // The templates this frame works on; those whose last window is done are decided.
-            let due: [bool; K] = core::array::from_fn(|k| self.pending[k] != 0);
+            let active = self.active.map(|a| a.k);
+            let due: [bool; K] =
+                core::array::from_fn(|k| self.pending[k] != 0 || active == Some(k));
             if due.iter().any(|&d| d) {
                 self.win_at = None;
                 if let Err(e) = self.distances(frame) {

@@ -17,6 +17,8 @@
 use std::collections::BTreeMap;
 
 use morphmatch_core::matcher::{MatcherConfig, Templates};
+use morphmatch_core::error::StreamError;
+use morphmatch_core::motion::{Feature, JointKind, Sample};
 
 use crate::cli::Error;
 use crate::motion::Clip;
@@ -34,6 +36,66 @@ pub struct Recording {
     pub name: String,
     /// The frames.
     pub clip: Clip,
+    /// The templates cut from this recording: they do not fire in it (a template is at distance
+    /// 0 from its own example), and its truth points of a label whose every template is here
+    /// are not scored.
+    pub excluded: Vec<usize>,
+}
+
+/// A template set whose excluded templates cannot fire (threshold 0: no distance is below it).
+struct Masked<'a, T> {
+    inner: &'a T,
+    excluded: &'a [usize],
+}
+
+impl<T: Templates> Templates for Masked<'_, T> {
+    fn joints(&self) -> usize {
+        self.inner.joints()
+    }
+    fn kind(&self, j: usize) -> JointKind {
+        self.inner.kind(j)
+    }
+    fn weight(&self, j: usize) -> f32 {
+        self.inner.weight(j)
+    }
+    fn lambda(&self) -> f32 {
+        self.inner.lambda()
+    }
+    fn epsilon(&self) -> f32 {
+        self.inner.epsilon()
+    }
+    fn count(&self) -> usize {
+        self.inner.count()
+    }
+    fn label(&self, k: usize) -> &str {
+        self.inner.label(k)
+    }
+    fn threshold(&self, k: usize) -> f32 {
+        if self.excluded.contains(&k) {
+            0.0
+        } else {
+            self.inner.threshold(k)
+        }
+    }
+    fn frames(&self, k: usize) -> u32 {
+        self.inner.frames(k)
+    }
+    fn features(&self, k: usize, j: usize, out: &mut [Feature]) -> Result<usize, StreamError> {
+        self.inner.features(k, j, out)
+    }
+    fn spring_frames(&self, k: usize) -> usize {
+        self.inner.spring_frames(k)
+    }
+    fn spring_sample(&self, k: usize, frame: usize, joint: usize) -> Option<Sample> {
+        self.inner.spring_sample(k, frame, joint)
+    }
+    fn spring_threshold(&self, k: usize) -> f32 {
+        if self.excluded.contains(&k) {
+            0.0
+        } else {
+            self.inner.spring_threshold(k)
+        }
+    }
 }
 
 /// What a sweep found.
@@ -78,7 +140,11 @@ pub fn spot_all<T: Templates + Sync>(
                 s.spawn(move || {
                     part.iter()
                         .map(|r| {
-                            let mut m = new_matcher(set, cfg).map_err(Error::new)?;
+                            let masked = Masked {
+                                inner: set,
+                                excluded: &r.excluded,
+                            };
+                            let mut m = new_matcher(&masked, cfg).map_err(Error::new)?;
                             let rep = replay(&mut m, &r.clip)
                                 .map_err(|e| Error::new(e).context(r.name.clone()))?;
                             Ok((r.name.clone(), rep.events))
@@ -129,15 +195,34 @@ pub fn sweep<T: Templates + Sync>(
     truth: &[TruthPoint],
     tolerance: f64,
 ) -> Result<Sweep, Error> {
+    let truth = scored(set, recordings, truth);
     let mut points = Vec::with_capacity(SWEEP.len());
     for &f in SWEEP {
         let cand = WithThresholds::scaled(set, base * f);
         let ev = spot_all(&cand, cfg, recordings)?;
-        let f1 = score(truth, &detections(&ev), tolerance).macro_prf().2;
+        let f1 = score(&truth, &detections(&ev), tolerance).macro_prf().2;
         points.push((f, f1));
     }
     let factor = best(&points);
     Ok(Sweep { factor, points })
+}
+
+/// The truth points a calibration scores: those of a recording whose label has a template that
+/// may fire in it (not every template of the label was cut from that recording).
+pub fn scored<T: Templates>(
+    set: &T,
+    recordings: &[Recording],
+    truth: &[TruthPoint],
+) -> Vec<TruthPoint> {
+    truth
+        .iter()
+        .filter(|p| {
+            recordings.iter().find(|r| r.name == p.file).is_none_or(|r| {
+                (0..set.count()).any(|k| set.label(k) == p.label && !r.excluded.contains(&k))
+            })
+        })
+        .cloned()
+        .collect()
 }
 
 /// The factor of the highest F1, the smallest on a tie; 1 (the thresholds as they are) when no

@@ -93,6 +93,9 @@ pub fn ground_distance(a: &Feature, b: &Feature, g: &Ground) -> f32 {
     crate::float::sqrtf(dx * dx + dy * dy + dz * dz + dt * dt)
 }
 
+/// Differences below this wrap exactly in [`wrap_abs_fast`].
+const WRAP_EXACT: f32 = 1.0e9;
+
 /// 1.5 · 2^23: adding and subtracting it rounds an `f32` of magnitude below 2^22 to an integer.
 const ROUND_MAGIC: f32 = 12_582_912.0;
 
@@ -332,7 +335,7 @@ impl<const N: usize> EmdSolver<N> {
     }
 
     /// [`EmdSolver::start`] with the starting basis chosen: northwest corner (`Some(true)`),
-    /// row minimum (`Some(false)`) or by [`time_dominates`] (`None`).
+    /// row minimum (`Some(false)`) or by the sets' [`Extent`]s (`None`).
     fn start_with(
         &mut self,
         a: &[Feature],
@@ -355,8 +358,9 @@ impl<const N: usize> EmdSolver<N> {
         if !(g.lambda.is_finite() && g.lambda >= 0.0) {
             return Err(EmdError::BadLambda);
         }
-        let sa = total_mass(a)?;
-        let sb = total_mass(b)?;
+        let ea = Extent::of(a)?;
+        let eb = Extent::of(b)?;
+        let (sa, sb) = (ea.mass, eb.mass);
         if (sa - sb).abs() > 1e-3 * sa.max(sb) {
             return Err(EmdError::MassMismatch);
         }
@@ -372,6 +376,25 @@ impl<const N: usize> EmdSolver<N> {
         for (i, f) in a.iter().enumerate() {
             self.supply[i] = f.m / sa;
         }
+        // The largest cost is at most the diagonal of the sets' joint bounding box (an angle
+        // difference at most 180, where the branchless wrap is exact), with a margin for
+        // rounding: a bound that needs no pass over the matrix, finite when no cost overflows.
+        let both = ea.union(&eb);
+        let span = |c: usize| {
+            let d = both.hi[c] - both.lo[c];
+            if g.kind == JointKind::Angle && d < WRAP_EXACT {
+                d.min(180.0)
+            } else {
+                d * 1.001
+            }
+        };
+        let time_span = g.lambda * (both.t1 - both.t0);
+        let max_cost = crate::float::sqrtf(
+            span(0) * span(0) + span(1) * span(1) + span(2) * span(2) + time_span * time_span,
+        );
+        if !(max_cost < f32::MAX / 4.0) {
+            return Err(EmdError::NonFinite);
+        }
         for (j, f) in b.iter().enumerate() {
             self.demand[j] = f.m / sb;
             self.bx[0][j] = f.p[0];
@@ -379,27 +402,27 @@ impl<const N: usize> EmdSolver<N> {
             self.bx[2][j] = f.p[2];
             self.bx[3][j] = f.t * g.lambda;
         }
-        // Rows of at least 8 columns are padded to a multiple of 8 for the vector minimum;
-        // shorter ones are scanned as they are.
-        let width = if m >= 8 {
-            m.next_multiple_of(8).min(N)
-        } else {
-            m
-        };
-        self.v[m..width].iter_mut().for_each(|v| *v = 0.0);
-        let max_cost = self.fill_costs(a, m, width, g);
-        if !max_cost.is_finite() {
-            return Err(EmdError::NonFinite);
+        // Rows are padded to a multiple of [`LANES`] (as the capacity allows) for the vector
+        // loops: a padding column's time is +inf, so its cost comes out +inf and never prices.
+        let width = m.next_multiple_of(LANES).min(N);
+        for j in m..width {
+            self.v[j] = 0.0;
+            self.bx[0][j] = 0.0;
+            self.bx[1][j] = 0.0;
+            self.bx[2][j] = 0.0;
+            self.bx[3][j] = f32::INFINITY;
         }
+        self.fill_costs(a, width, g);
         // Work: the cost matrix, the starting basis, the tree's indexing.
-        let basis = if northwest.unwrap_or_else(|| time_dominates(a, b, g)) {
+        let time_counts = ea.sorted && eb.sorted && time_span >= TIME_SHARE * both.space();
+        let basis = if northwest.unwrap_or(time_counts) {
             self.northwest_basis(n, m);
             n + m
         } else {
             self.initial_basis(n, m);
+            self.index_tree(n, m);
             (n + m) * m + n * m
         };
-        self.index_tree(n, m);
         // A potential is a chain of at most n + m cost differences from the root, each rounded
         // in f32, so a reduced cost `c - u - v` carries up to about 2 (n + m) ulp of the largest
         // cost; below twice that margin it is noise. The final cost is then within `tol` (times
@@ -456,16 +479,16 @@ impl<const N: usize> EmdSolver<N> {
         self.work
     }
 
-    /// Fill the cost matrix; returns its largest entry (infinite or NaN if one overflowed).
-    fn fill_costs(&mut self, a: &[Feature], m: usize, width: usize, g: &Ground) -> f32 {
-        let mut max = 0.0f32;
+    /// Fill the cost matrix over `width` columns (padding columns come out +inf).
+    fn fill_costs(&mut self, a: &[Feature], width: usize, g: &Ground) {
         let angle = g.kind == JointKind::Angle;
         let [bx, by, bz, bt] = &self.bx;
+        let (bx, by, bz, bt) = (&bx[..width], &by[..width], &bz[..width], &bt[..width]);
         for (row, f) in self.cost.iter_mut().zip(a) {
             let (ax, ay, az, at) = (f.p[0], f.p[1], f.p[2], f.t * g.lambda);
-            let row = &mut row[..m];
+            let row = &mut row[..width];
             if angle {
-                for j in 0..m {
+                for j in 0..width {
                     let dx = wrap_abs_fast(ax - bx[j]);
                     let dy = wrap_abs_fast(ay - by[j]);
                     let dz = wrap_abs_fast(az - bz[j]);
@@ -473,7 +496,7 @@ impl<const N: usize> EmdSolver<N> {
                     row[j] = crate::float::sqrtf(dx * dx + dy * dy + dz * dz + dt * dt);
                 }
             } else {
-                for j in 0..m {
+                for j in 0..width {
                     let dx = ax - bx[j];
                     let dy = ay - by[j];
                     let dz = az - bz[j];
@@ -481,13 +504,7 @@ impl<const N: usize> EmdSolver<N> {
                     row[j] = crate::float::sqrtf(dx * dx + dy * dy + dz * dz + dt * dt);
                 }
             }
-            let row_max = max_or_inf(row);
-            max = if row_max > max { row_max } else { max };
         }
-        for row in self.cost[..a.len()].iter_mut() {
-            row[m..width].iter_mut().for_each(|c| *c = f32::INFINITY);
-        }
-        max
     }
 
     /// The row-minimum starting basis on the perturbed problem: each row in turn ships to its
@@ -544,14 +561,21 @@ impl<const N: usize> EmdSolver<N> {
     /// their given order (by time, for features), each cell shipping what the smaller of its
     /// row's and column's remainders allows, then the next row or column. The cells form a
     /// staircase path from (0, 0) to (n - 1, m - 1) in which each cell brings one new node, so
-    /// the tree is hung as it is built: the new node's parent is the cell's other end. O(n + m).
+    /// the tree is hung and indexed (child lists, depths, potentials) as it is built: the new
+    /// node's parent is the cell's other end. O(n + m).
     fn northwest_basis(&mut self, n: usize, m: usize) {
         for j in 0..m {
             self.rem_d[j] = Q {
                 v: self.demand[j],
                 k: 0,
             };
+            self.first_child.set(N + j, NONE);
         }
+        for i in 0..n {
+            self.first_child.set(i, NONE);
+        }
+        self.u[0] = 0.0;
+        self.depth.set(0, 0);
         self.rem_d[m - 1].k = n as i32;
         self.parent.set(0, NONE);
         self.flow.set(0, Q::ZERO);
@@ -573,6 +597,8 @@ impl<const N: usize> EmdSolver<N> {
             let other = if new < N { N + j } else { i };
             self.parent.set(new, other as u16);
             self.flow.set(new, x);
+            self.link(new, other);
+            self.set_from_parent(new, other);
             rem = rem.sub(x);
             self.rem_d[j] = self.rem_d[j].sub(x);
             if close_col {
@@ -896,26 +922,87 @@ impl<const N: usize> EmdSolver<N> {
     }
 }
 
-/// Whether the northwest-corner start suits the problem: both sets in time order (as features
-/// are) and the time term weighing at least [`TIME_SHARE`] of the largest channel span (lambda
-/// times the sets' joint time span against it). The optimal flow is then close to the monotone
-/// one in time (the soft Sakoe-Chiba band of DESIGN.md), which the northwest corner is. O(n + m).
-fn time_dominates(a: &[Feature], b: &[Feature], g: &Ground) -> bool {
-    let sorted = |s: &[Feature]| s.windows(2).all(|w| w[0].t <= w[1].t);
-    if !(sorted(a) && sorted(b)) {
-        return false;
-    }
-    let mut lo = [f32::INFINITY; 3];
-    let mut hi = [f32::NEG_INFINITY; 3];
-    for f in a.iter().chain(b) {
-        for c in 0..3 {
-            lo[c] = lo[c].min(f.p[c]);
-            hi[c] = hi[c].max(f.p[c]);
+/// One set's validated summary: total mass, bounding box of its channels and times, and
+/// whether it is in time order (as features are). One pass.
+///
+/// The northwest-corner start suits a problem whose sets are both in time order and whose time
+/// term weighs at least [`TIME_SHARE`] of the largest channel span (lambda times the sets' joint
+/// time span against it): the optimal flow is then close to the monotone one in time (the soft
+/// Sakoe-Chiba band of DESIGN.md), which the northwest corner is.
+#[derive(Debug, Clone, Copy)]
+struct Extent {
+    mass: f32,
+    lo: [f32; 3],
+    hi: [f32; 3],
+    t0: f32,
+    t1: f32,
+    sorted: bool,
+}
+
+impl Extent {
+    /// Validate a set's masses and coordinates and summarise it. The mass is summed in f64,
+    /// which is exact for any realistic set of f32 masses, so that two orderings of the same
+    /// masses give the same total and identical sets normalise to identical masses.
+    fn of(s: &[Feature]) -> Result<Extent, EmdError> {
+        let mut total = 0.0f64;
+        let mut lo = [f32::INFINITY; 3];
+        let mut hi = [f32::NEG_INFINITY; 3];
+        let mut sorted = true;
+        let mut last_t = f32::NEG_INFINITY;
+        // Branchless checks: `x - x` is 0 for a finite x and NaN otherwise.
+        let mut finite = 0.0f32;
+        let mut negative = false;
+        for f in s {
+            finite += (f.p[0] - f.p[0]) + (f.p[1] - f.p[1]) + (f.p[2] - f.p[2]);
+            finite += (f.t - f.t) + (f.m - f.m);
+            negative |= f.m < 0.0;
+            total += f64::from(f.m);
+            for c in 0..3 {
+                lo[c] = if f.p[c] < lo[c] { f.p[c] } else { lo[c] };
+                hi[c] = if f.p[c] > hi[c] { f.p[c] } else { hi[c] };
+            }
+            sorted &= f.t >= last_t;
+            last_t = f.t;
         }
+        if finite != 0.0 {
+            return Err(EmdError::NonFinite);
+        }
+        let mass = total as f32;
+        if negative || mass.is_nan() || mass <= 0.0 || mass.is_infinite() {
+            return Err(EmdError::BadMass);
+        }
+        let (t0, t1) = match (s.first(), s.last()) {
+            (Some(a), Some(b)) if sorted => (a.t, b.t),
+            _ => s.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), f| {
+                (a.min(f.t), b.max(f.t))
+            }),
+        };
+        Ok(Extent {
+            mass,
+            lo,
+            hi,
+            t0,
+            t1,
+            sorted,
+        })
     }
-    let space = (0..3).map(|c| hi[c] - lo[c]).fold(0.0f32, f32::max);
-    let (t0, t1) = (a[0].t.min(b[0].t), a[a.len() - 1].t.max(b[b.len() - 1].t));
-    g.lambda * (t1 - t0) >= TIME_SHARE * space
+
+    /// The bounding box of both sets (the mass and order are `self`'s).
+    fn union(&self, o: &Extent) -> Extent {
+        let mut u = *self;
+        for c in 0..3 {
+            u.lo[c] = u.lo[c].min(o.lo[c]);
+            u.hi[c] = u.hi[c].max(o.hi[c]);
+        }
+        u.t0 = u.t0.min(o.t0);
+        u.t1 = u.t1.max(o.t1);
+        u
+    }
+
+    /// The largest channel span.
+    fn space(&self) -> f32 {
+        (0..3).map(|c| self.hi[c] - self.lo[c]).fold(0.0f32, f32::max)
+    }
 }
 
 /// The least weight of the time term, against the largest channel span, for the
@@ -946,14 +1033,19 @@ fn block_rows(n: usize, m: usize) -> usize {
     ((cells / m as f32) as usize).clamp(1, n)
 }
 
-/// `min_j (row_j - v_j)`, in eight independent lanes so it compiles to vector minimums.
+/// The lanes of the pricing minimum and the multiple rows are padded to: four, an SSE or NEON
+/// register of f32 (eight measured slower on the CMU benchmark's sets of about ten key points,
+/// whose rows it pads further).
+const LANES: usize = 4;
+
+/// `min_j (row_j - v_j)`, in [`LANES`] independent lanes so it compiles to vector minimums.
 #[inline]
 fn row_min_reduced(row: &[f32], v: &[f32]) -> f32 {
-    let mut acc = [f32::INFINITY; 8];
-    let (rc, vc) = (row.chunks_exact(8), v.chunks_exact(8));
+    let mut acc = [f32::INFINITY; LANES];
+    let (rc, vc) = (row.chunks_exact(LANES), v.chunks_exact(LANES));
     let (rr, vr) = (rc.remainder(), vc.remainder());
     for (r, vv) in rc.zip(vc) {
-        for k in 0..8 {
+        for k in 0..LANES {
             let x = r[k] - vv[k];
             acc[k] = if x < acc[k] { x } else { acc[k] };
         }
@@ -967,57 +1059,6 @@ fn row_min_reduced(row: &[f32], v: &[f32]) -> f32 {
         best = if a < best { a } else { best };
     }
     best
-}
-
-/// The largest of `costs`, or +inf if one is NaN or infinite; in eight lanes, so it vectorises.
-#[inline]
-fn max_or_inf(costs: &[f32]) -> f32 {
-    let mut acc = [0.0f32; 8];
-    let mut bad = [false; 8];
-    let cc = costs.chunks_exact(8);
-    let cr = cc.remainder();
-    for c in cc {
-        for k in 0..8 {
-            acc[k] = if c[k] > acc[k] { c[k] } else { acc[k] };
-            bad[k] |= !c[k].is_finite();
-        }
-    }
-    let mut max = 0.0f32;
-    let mut any_bad = false;
-    for &c in cr {
-        max = if c > max { c } else { max };
-        any_bad |= !c.is_finite();
-    }
-    for k in 0..8 {
-        max = if acc[k] > max { acc[k] } else { max };
-        any_bad |= bad[k];
-    }
-    if any_bad {
-        f32::INFINITY
-    } else {
-        max
-    }
-}
-
-/// Validate a set's masses and coordinates; its total mass. Summed in f64, which is exact for
-/// any realistic set of f32 masses, so that two orderings of the same masses give the same total
-/// and identical sets normalise to identical masses.
-fn total_mass(s: &[Feature]) -> Result<f32, EmdError> {
-    let mut total = 0.0f64;
-    for f in s {
-        if !f.is_finite() {
-            return Err(EmdError::NonFinite);
-        }
-        if f.m < 0.0 {
-            return Err(EmdError::BadMass);
-        }
-        total += f64::from(f.m);
-    }
-    let total = total as f32;
-    if total.is_nan() || total <= 0.0 || total.is_infinite() {
-        return Err(EmdError::BadMass);
-    }
-    Ok(total)
 }
 
 /// Two points against two: one free flow `x = f_00`, the cost linear in it, so the optimum is at

@@ -33,10 +33,22 @@ pub fn sqrtf(x: f32) -> f32 {
 }
 
 /// The square root of `x`, correctly rounded; NaN for negative or NaN `x`.
-#[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
+#[cfg(not(any(all(target_arch = "arm", target_abi = "eabihf"), feature = "std", test)))]
 #[inline(always)]
 pub fn sqrtf(x: f32) -> f32 {
     libm::sqrtf(x)
+}
+
+/// The square root of `x`, correctly rounded; NaN for negative or NaN `x`. With `std`, the
+/// compiler's own square root, which vectorises (libm's is a scalar instruction per call, so
+/// the cost loops stay scalar).
+#[cfg(all(
+    not(all(target_arch = "arm", target_abi = "eabihf")),
+    any(feature = "std", test)
+))]
+#[inline(always)]
+pub fn sqrtf(x: f32) -> f32 {
+    x.sqrt()
 }
 
 #[cfg(test)]

@@ -40,6 +40,9 @@
 #![cfg_attr(not(test), no_std)]
 #![deny(unsafe_code)]
 #![deny(missing_docs)]
+// Only for `f32::sqrt`, which vectorises where libm's does not ([`float`]).
+#[cfg(all(feature = "std", not(test)))]
+extern crate std;
 
 pub mod distance;
 pub mod dtw;

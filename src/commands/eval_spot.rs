@@ -123,6 +123,7 @@ fn recordings<T: Templates>(
             Ok(Recording {
                 name: st.name.clone(),
                 clip,
+                excluded: Vec::new(),
             })
         })
         .collect()

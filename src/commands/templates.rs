@@ -322,7 +322,8 @@ pub fn examples(a: &BuildArgs) -> Result<Sources, Error> {
     })
 }
 
-/// The recordings no template was cut from, in the pack's joint order and frame rate.
+/// The recordings in the pack's joint order and frame rate, each with the templates cut from it
+/// (which do not fire in it while calibrating).
 fn held_out(built: &Built, recordings: Vec<Recording>) -> Result<Vec<calibrate::Recording>, Error> {
     let sources: Vec<&str> = built
         .templates
@@ -332,11 +333,17 @@ fn held_out(built: &Built, recordings: Vec<Recording>) -> Result<Vec<calibrate::
     let set = &built.set;
     recordings
         .into_iter()
-        .filter(|(name, _)| !sources.contains(&name.as_str()))
         .map(|(name, clip)| {
             let clip =
                 conform(&clip, set, &set.names, set.fps).map_err(|e| e.context(name.clone()))?;
-            Ok(calibrate::Recording { name, clip })
+            let excluded = (0..sources.len())
+                .filter(|&k| sources[k] == name)
+                .collect();
+            Ok(calibrate::Recording {
+                name,
+                clip,
+                excluded,
+            })
         })
         .collect()
 }

@@ -155,21 +155,14 @@ impl<T: Copy, const N: usize> Nodes<T, N> {
     const fn new(fill: T) -> Self {
         Nodes([[fill; N]; 2])
     }
+    /// Node `id`'s entry: rows then columns, one flat run of 2N (no branch on the side).
     #[inline(always)]
     fn get(&self, id: usize) -> T {
-        if id < N {
-            self.0[0][id]
-        } else {
-            self.0[1][id - N]
-        }
+        self.0.as_flattened()[id]
     }
     #[inline(always)]
     fn set(&mut self, id: usize, v: T) {
-        if id < N {
-            self.0[0][id] = v
-        } else {
-            self.0[1][id - N] = v
-        }
+        self.0.as_flattened_mut()[id] = v
     }
 }
 

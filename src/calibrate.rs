@@ -10,9 +10,11 @@
 //! events are scored against the truth ([`crate::spot_eval`]), and the factor of the best macro F1
 //! wins (the smaller factor on a tie: fewer false alarms).
 //!
-//! The recordings must not be those the templates were cut from: a template is at distance 0
-//! from its own example, which makes tight thresholds look right (`templates build` calibrates on
-//! the recordings no template came from; `eval-spot --train` on the files it is given).
+//! A template must not be calibrated on the recording it was cut from: it is at distance 0 from
+//! its own example, which makes tight thresholds look right. `templates build` therefore spots
+//! every recording with the templates cut from it masked out ([`Recording::excluded`]: they
+//! cannot fire there), and does not score that recording's truth points of a label whose every
+//! template is masked; `eval-spot --train` calibrates on the files it is given.
 
 use std::collections::BTreeMap;
 
@@ -242,6 +244,77 @@ fn best(points: &[(f32, f64)]) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn set(labels: &[&str]) -> crate::spotting::TemplateSet {
+        crate::spotting::TemplateSet {
+            names: vec!["j".into()],
+            kinds: vec![JointKind::Linear],
+            weights: vec![1.0],
+            lambda: 1.0,
+            epsilon: 0.1,
+            fps: 30.0,
+            templates: labels
+                .iter()
+                .map(|l| crate::spotting::Template {
+                    label: (*l).into(),
+                    threshold: 2.0,
+                    frames: 10,
+                    features: vec![vec![]],
+                    spring: vec![],
+                    spring_threshold: 3.0,
+                })
+                .collect(),
+        }
+    }
+
+    fn point(file: &str, label: &str) -> TruthPoint {
+        TruthPoint {
+            file: file.into(),
+            time_s: 1.0,
+            label: label.into(),
+        }
+    }
+
+    #[test]
+    fn a_recording_neither_fires_nor_scores_the_templates_cut_from_it() {
+        let s = set(&["A", "A", "B"]);
+        let clip = Clip::new(vec!["j".into()], vec![JointKind::Linear], vec![vec![]], 30.0)
+            .unwrap();
+        let rec = |name: &str, excluded: Vec<usize>| Recording {
+            name: name.into(),
+            clip: clip.clone(),
+            excluded,
+        };
+        let masked = Masked {
+            inner: &s,
+            excluded: &[0, 2],
+        };
+        assert_eq!(
+            (0..3).map(|k| masked.threshold(k)).collect::<Vec<_>>(),
+            [0.0, 2.0, 0.0]
+        );
+        assert_eq!(masked.spring_threshold(0), 0.0);
+        assert_eq!(masked.spring_threshold(1), 3.0);
+        // r1 gave both A templates, r2 the B one: r1's A points and r2's B points are not
+        // scored; every other point is, also those of recordings not spotted.
+        let recs = [rec("r1", vec![0, 1]), rec("r2", vec![2])];
+        let truth = [
+            point("r1", "A"),
+            point("r1", "B"),
+            point("r2", "A"),
+            point("r2", "B"),
+            point("r3", "B"),
+        ];
+        let kept: Vec<(String, String)> = scored(&s, &recs, &truth)
+            .into_iter()
+            .map(|p| (p.file, p.label))
+            .collect();
+        let want = [("r1", "B"), ("r2", "A"), ("r3", "B")];
+        assert_eq!(
+            kept,
+            want.map(|(f, l)| (f.to_string(), l.to_string())).to_vec()
+        );
+    }
 
     #[test]
     fn best_takes_the_highest_then_the_smallest() {

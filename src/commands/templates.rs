@@ -80,8 +80,8 @@ pub struct BuildArgs {
     /// Keep the example-based thresholds (with --truth): no calibration on the recordings.
     ///
     /// By default, with --truth, every threshold is multiplied by the factor that gives the
-    /// best macro F1 when the recordings no template was cut from are spotted (EMD and SPRING
-    /// apart; README, "Spotting").
+    /// best macro F1 when the recordings are spotted, each without the templates cut from it
+    /// (EMD and SPRING apart; README, "Spotting").
     #[arg(long)]
     pub no_calibrate: bool,
 
@@ -408,14 +408,18 @@ fn run_build(a: &BuildArgs) -> Result<u8, Error> {
     let mut calibration = None;
     if a.truth.is_some() && !a.no_calibrate {
         let held = held_out(&built, recordings)?;
-        if held.iter().any(|r| truth.iter().any(|p| p.file == r.name)) {
+        let scored = calibrate::scored(&built.set, &held, &truth);
+        if scored
+            .iter()
+            .any(|p| held.iter().any(|r| r.name == p.file))
+        {
             calibration = Some((
                 held.len(),
                 calibrate_built(&mut built, &held, &truth, a.tolerance)?,
             ));
         } else {
             eprintln!(
-                "morphmatch: every recording gave a template: thresholds not calibrated (give recordings beyond the templates' to calibrate)"
+                "morphmatch: thresholds not calibrated: every truth point is of a label whose templates were all cut from its own recording (give more recordings to calibrate)"
             );
         }
     }
@@ -578,7 +582,7 @@ fn print_build(
     if let Some((n, (emd, spring))) = cal {
         writeln!(
             out,
-            "calibrated on the {n} recordings no template came from (macro F1 of the matcher at each threshold factor):"
+            "calibrated on the {n} recordings, each without the templates cut from it (macro F1 of the matcher at each threshold factor):"
         )?;
         for (metric, sw) in [("EMD", emd), ("SPRING", spring)] {
             let line: Vec<String> = sw

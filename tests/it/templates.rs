@@ -177,7 +177,7 @@ fn build_from_msrc12_action_points_of_two_recordings() {
 }
 
 #[test]
-fn build_calibrates_on_the_recordings_no_template_came_from() {
+fn build_calibrates_on_every_recording_without_its_own_templates() {
     let dir = shared("msrc12/data");
     let files = [
         "P1_1_1_p06.csv",
@@ -208,8 +208,9 @@ fn build_calibrates_on_the_recordings_no_template_came_from() {
     let pack = tmp("calibrated.mmpk");
     let built = build(&pack, &[]);
     let cal = &built["calibration"];
-    // Two templates from two of the four recordings: the other two are held out.
-    assert_eq!(cal["recordings"].as_u64(), Some(2), "{built}");
+    // Two templates from two of the four recordings: all four are spotted, each without the
+    // templates cut from it.
+    assert_eq!(cal["recordings"].as_u64(), Some(4), "{built}");
     let shown = show(&pack);
     for (metric, field, pack_field) in [
         ("emd", "emd", "threshold"),
@@ -243,6 +244,21 @@ fn build_calibrates_on_the_recordings_no_template_came_from() {
             assert_eq!(in_pack, example * f, "{metric}: {t} {s}");
         }
     }
+    // One recording, one label: its template is masked there and none of its points can be
+    // scored, so nothing is calibrated, and the build says so.
+    let single = tmp("single.mmpk");
+    let out = bin()
+        .args(["templates", "build", "--json", "--layout", "kinect20"])
+        .arg("--truth")
+        .arg(shared("msrc12/truth.csv"))
+        .arg(dir.join(files[0]))
+        .arg("-o")
+        .arg(&single)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(err.contains("thresholds not calibrated"), "{err}");
+    assert!(json(&out)["calibration"].is_null());
     // --no-calibrate: the pack holds the example-based thresholds.
     let plain = tmp("uncalibrated.mmpk");
     let built = build(&plain, &["--no-calibrate"]);

@@ -18,8 +18,8 @@
 
 use std::collections::BTreeMap;
 
-use morphmatch_core::matcher::{MatcherConfig, Templates};
 use morphmatch_core::error::StreamError;
+use morphmatch_core::matcher::{MatcherConfig, Templates};
 use morphmatch_core::motion::{Feature, JointKind, Sample};
 
 use crate::cli::Error;
@@ -219,9 +219,12 @@ pub fn scored<T: Templates>(
     truth
         .iter()
         .filter(|p| {
-            recordings.iter().find(|r| r.name == p.file).is_none_or(|r| {
-                (0..set.count()).any(|k| set.label(k) == p.label && !r.excluded.contains(&k))
-            })
+            recordings
+                .iter()
+                .find(|r| r.name == p.file)
+                .is_none_or(|r| {
+                    (0..set.count()).any(|k| set.label(k) == p.label && !r.excluded.contains(&k))
+                })
         })
         .cloned()
         .collect()
@@ -278,8 +281,13 @@ mod tests {
     #[test]
     fn a_recording_neither_fires_nor_scores_the_templates_cut_from_it() {
         let s = set(&["A", "A", "B"]);
-        let clip = Clip::new(vec!["j".into()], vec![JointKind::Linear], vec![vec![]], 30.0)
-            .unwrap();
+        let clip = Clip::new(
+            vec!["j".into()],
+            vec![JointKind::Linear],
+            vec![vec![]],
+            30.0,
+        )
+        .unwrap();
         let rec = |name: &str, excluded: Vec<usize>| Recording {
             name: name.into(),
             clip: clip.clone(),

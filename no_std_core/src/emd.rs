@@ -26,7 +26,8 @@
 //!   more than the pivots it saves, and than the northwest corner on random problems (twice
 //!   as fast at n = 32 in `bench emd`);
 //! - pricing is by blocks of rows (about 8 sqrt(n m) cells, round-robin): the most negative
-//!   reduced cost `c_ij - u_i - v_j` of the block enters, the row minima computed in eight lanes;
+//!   reduced cost `c_ij - u_i - v_j` of the block enters, the row minima computed in four lanes
+//!   over rows padded to a multiple of four (padding costs +inf);
 //! - the basis is a spanning tree stored as parent pointers and child lists; each pivot walks the
 //!   cycle of the entering cell, re-hangs the cut subtree, and refreshes the potentials of that
 //!   subtree from its parents (in f32, as the costs are: a single-precision FPU such as the
@@ -40,6 +41,11 @@
 //!   failure into [`EmdError::IterationLimit`] instead of a loop.
 //!
 //! One point against many, and two against two, are solved in closed form.
+//!
+//! The set-up is a few passes of O(n + m) (one validating pass per set gives its mass, bounding
+//! box and time order; the bounding box bounds the largest cost for the tolerance and the
+//! overflow check) and one vectorised pass over the cost matrix; with the `std` feature the
+//! square roots vectorise too ([`crate::float`]).
 //!
 //! A solve can be spread over deadlines: [`EmdSolver::start`] builds the cost matrix and the
 //! starting basis, [`EmdSolver::resume`] pivots until a given amount of work
@@ -385,7 +391,7 @@ impl<const N: usize> EmdSolver<N> {
         let max_cost = crate::float::sqrtf(
             span(0) * span(0) + span(1) * span(1) + span(2) * span(2) + time_span * time_span,
         );
-        if !(max_cost < f32::MAX / 4.0) {
+        if max_cost.is_nan() || max_cost >= f32::MAX / 4.0 {
             return Err(EmdError::NonFinite);
         }
         for (j, f) in b.iter().enumerate() {
@@ -942,12 +948,11 @@ impl Extent {
         let mut hi = [f32::NEG_INFINITY; 3];
         let mut sorted = true;
         let mut last_t = f32::NEG_INFINITY;
-        // Branchless checks: `x - x` is 0 for a finite x and NaN otherwise.
-        let mut finite = 0.0f32;
+        // Checks folded without branches, the errors decided after the pass.
+        let mut finite = true;
         let mut negative = false;
         for f in s {
-            finite += (f.p[0] - f.p[0]) + (f.p[1] - f.p[1]) + (f.p[2] - f.p[2]);
-            finite += (f.t - f.t) + (f.m - f.m);
+            finite &= f.is_finite();
             negative |= f.m < 0.0;
             total += f64::from(f.m);
             for c in 0..3 {
@@ -957,7 +962,7 @@ impl Extent {
             sorted &= f.t >= last_t;
             last_t = f.t;
         }
-        if finite != 0.0 {
+        if !finite {
             return Err(EmdError::NonFinite);
         }
         let mass = total as f32;
@@ -966,9 +971,11 @@ impl Extent {
         }
         let (t0, t1) = match (s.first(), s.last()) {
             (Some(a), Some(b)) if sorted => (a.t, b.t),
-            _ => s.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), f| {
-                (a.min(f.t), b.max(f.t))
-            }),
+            _ => s
+                .iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), f| {
+                    (a.min(f.t), b.max(f.t))
+                }),
         };
         Ok(Extent {
             mass,
@@ -994,7 +1001,9 @@ impl Extent {
 
     /// The largest channel span.
     fn space(&self) -> f32 {
-        (0..3).map(|c| self.hi[c] - self.lo[c]).fold(0.0f32, f32::max)
+        (0..3)
+            .map(|c| self.hi[c] - self.lo[c])
+            .fold(0.0f32, f32::max)
     }
 }
 

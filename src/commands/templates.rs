@@ -336,9 +336,7 @@ fn held_out(built: &Built, recordings: Vec<Recording>) -> Result<Vec<calibrate::
         .map(|(name, clip)| {
             let clip =
                 conform(&clip, set, &set.names, set.fps).map_err(|e| e.context(name.clone()))?;
-            let excluded = (0..sources.len())
-                .filter(|&k| sources[k] == name)
-                .collect();
+            let excluded = (0..sources.len()).filter(|&k| sources[k] == name).collect();
             Ok(calibrate::Recording {
                 name,
                 clip,
@@ -409,10 +407,7 @@ fn run_build(a: &BuildArgs) -> Result<u8, Error> {
     if a.truth.is_some() && !a.no_calibrate {
         let held = held_out(&built, recordings)?;
         let scored = calibrate::scored(&built.set, &held, &truth);
-        if scored
-            .iter()
-            .any(|p| held.iter().any(|r| r.name == p.file))
-        {
+        if scored.iter().any(|p| held.iter().any(|r| r.name == p.file)) {
             calibration = Some((
                 held.len(),
                 calibrate_built(&mut built, &held, &truth, a.tolerance)?,

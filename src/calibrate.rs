@@ -18,9 +18,7 @@
 
 use std::collections::BTreeMap;
 
-use morphmatch_core::error::StreamError;
 use morphmatch_core::matcher::{MatcherConfig, Templates};
-use morphmatch_core::motion::{Feature, JointKind, Sample};
 
 use crate::cli::Error;
 use crate::motion::Clip;
@@ -42,62 +40,6 @@ pub struct Recording {
     /// 0 from its own example), and its truth points of a label whose every template is here
     /// are not scored.
     pub excluded: Vec<usize>,
-}
-
-/// A template set whose excluded templates cannot fire (threshold 0: no distance is below it).
-struct Masked<'a, T> {
-    inner: &'a T,
-    excluded: &'a [usize],
-}
-
-impl<T: Templates> Templates for Masked<'_, T> {
-    fn joints(&self) -> usize {
-        self.inner.joints()
-    }
-    fn kind(&self, j: usize) -> JointKind {
-        self.inner.kind(j)
-    }
-    fn weight(&self, j: usize) -> f32 {
-        self.inner.weight(j)
-    }
-    fn lambda(&self) -> f32 {
-        self.inner.lambda()
-    }
-    fn epsilon(&self) -> f32 {
-        self.inner.epsilon()
-    }
-    fn count(&self) -> usize {
-        self.inner.count()
-    }
-    fn label(&self, k: usize) -> &str {
-        self.inner.label(k)
-    }
-    fn threshold(&self, k: usize) -> f32 {
-        if self.excluded.contains(&k) {
-            0.0
-        } else {
-            self.inner.threshold(k)
-        }
-    }
-    fn frames(&self, k: usize) -> u32 {
-        self.inner.frames(k)
-    }
-    fn features(&self, k: usize, j: usize, out: &mut [Feature]) -> Result<usize, StreamError> {
-        self.inner.features(k, j, out)
-    }
-    fn spring_frames(&self, k: usize) -> usize {
-        self.inner.spring_frames(k)
-    }
-    fn spring_sample(&self, k: usize, frame: usize, joint: usize) -> Option<Sample> {
-        self.inner.spring_sample(k, frame, joint)
-    }
-    fn spring_threshold(&self, k: usize) -> f32 {
-        if self.excluded.contains(&k) {
-            0.0
-        } else {
-            self.inner.spring_threshold(k)
-        }
-    }
 }
 
 /// What a sweep found.
@@ -142,10 +84,7 @@ pub fn spot_all<T: Templates + Sync>(
                 s.spawn(move || {
                     part.iter()
                         .map(|r| {
-                            let masked = Masked {
-                                inner: set,
-                                excluded: &r.excluded,
-                            };
+                            let masked = WithThresholds::masked(set, &r.excluded);
                             let mut m = new_matcher(&masked, cfg).map_err(Error::new)?;
                             let rep = replay(&mut m, &r.clip)
                                 .map_err(|e| Error::new(e).context(r.name.clone()))?;
@@ -278,6 +217,8 @@ mod tests {
         }
     }
 
+    use morphmatch_core::motion::JointKind;
+
     #[test]
     fn a_recording_neither_fires_nor_scores_the_templates_cut_from_it() {
         let s = set(&["A", "A", "B"]);
@@ -293,10 +234,7 @@ mod tests {
             clip: clip.clone(),
             excluded,
         };
-        let masked = Masked {
-            inner: &s,
-            excluded: &[0, 2],
-        };
+        let masked = WithThresholds::masked(&s, &[0, 2]);
         assert_eq!(
             (0..3).map(|k| masked.threshold(k)).collect::<Vec<_>>(),
             [0.0, 2.0, 0.0]

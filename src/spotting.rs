@@ -139,6 +139,18 @@ impl<'a, T: Templates> WithThresholds<'a, T> {
             spring: (0..n).map(|k| inner.spring_threshold(k) * scale).collect(),
         }
     }
+
+    /// The inner set with the templates of `excluded` unable to fire (thresholds 0: no
+    /// distance is below them), for calibrating on the recording they were cut from.
+    pub fn masked(inner: &'a T, excluded: &[usize]) -> Self {
+        let keep = |k: usize, t: f32| if excluded.contains(&k) { 0.0 } else { t };
+        let n = inner.count();
+        WithThresholds {
+            inner,
+            emd: (0..n).map(|k| keep(k, inner.threshold(k))).collect(),
+            spring: (0..n).map(|k| keep(k, inner.spring_threshold(k))).collect(),
+        }
+    }
 }
 
 impl<T: Templates> Templates for WithThresholds<'_, T> {

@@ -1036,8 +1036,8 @@ fn block_rows(n: usize, m: usize) -> usize {
 }
 
 /// The lanes of the pricing minimum and the multiple rows are padded to: four, an SSE or NEON
-/// register of f32 (eight measured slower on the CMU benchmark's sets of about ten key points,
-/// whose rows it pads further).
+/// register of f32. Eight, which pads the CMU benchmark's rows of about ten key points further,
+/// made `eval`'s EMD all pairs 4% slower (0.44 s against 0.425 s in the same runs).
 const LANES: usize = 4;
 
 /// `min_j (row_j - v_j)`, in [`LANES`] independent lanes so it compiles to vector minimums.

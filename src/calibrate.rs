@@ -186,6 +186,7 @@ fn best(points: &[(f32, f64)]) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use morphmatch_core::motion::JointKind;
 
     fn set(labels: &[&str]) -> crate::spotting::TemplateSet {
         crate::spotting::TemplateSet {
@@ -216,8 +217,6 @@ mod tests {
             label: label.into(),
         }
     }
-
-    use morphmatch_core::motion::JointKind;
 
     #[test]
     fn a_recording_neither_fires_nor_scores_the_templates_cut_from_it() {

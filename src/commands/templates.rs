@@ -324,7 +324,10 @@ pub fn examples(a: &BuildArgs) -> Result<Sources, Error> {
 
 /// The recordings in the pack's joint order and frame rate, each with the templates cut from it
 /// (which do not fire in it while calibrating).
-fn held_out(built: &Built, recordings: Vec<Recording>) -> Result<Vec<calibrate::Recording>, Error> {
+fn masked_recordings(
+    built: &Built,
+    recordings: Vec<Recording>,
+) -> Result<Vec<calibrate::Recording>, Error> {
     let sources: Vec<&str> = built
         .templates
         .iter()
@@ -346,19 +349,19 @@ fn held_out(built: &Built, recordings: Vec<Recording>) -> Result<Vec<calibrate::
         .collect()
 }
 
-/// Scale the pack's thresholds by the factors that spot `held` best (EMD and SPRING apart); the
+/// Scale the pack's thresholds by the factors that spot `recs` best (EMD and SPRING apart); the
 /// thresholds given by `--threshold` stay as they are, and the report keeps the example-based
 /// thresholds its separation figures are about. Returns the two sweeps.
 fn calibrate_built(
     built: &mut Built,
-    held: &[calibrate::Recording],
+    recs: &[calibrate::Recording],
     truth: &[TruthPoint],
     tolerance: f64,
 ) -> Result<(Sweep, Sweep), Error> {
     let mut cfg = matcher_config(&MatchArgs::default(), built.set.fps)?;
-    let emd = calibrate::sweep(&built.set, 1.0, cfg, held, truth, tolerance)?;
+    let emd = calibrate::sweep(&built.set, 1.0, cfg, recs, truth, tolerance)?;
     cfg.metric = Metric::Spring;
-    let spring = calibrate::sweep(&built.set, 1.0, cfg, held, truth, tolerance)?;
+    let spring = calibrate::sweep(&built.set, 1.0, cfg, recs, truth, tolerance)?;
     for (t, rep) in built.set.templates.iter_mut().zip(&built.templates) {
         if !rep.emd.overridden {
             t.threshold *= emd.factor;
@@ -405,12 +408,12 @@ fn run_build(a: &BuildArgs) -> Result<u8, Error> {
     let mut built = build(&ex, &settings)?;
     let mut calibration = None;
     if a.truth.is_some() && !a.no_calibrate {
-        let held = held_out(&built, recordings)?;
-        let scored = calibrate::scored(&built.set, &held, &truth);
-        if scored.iter().any(|p| held.iter().any(|r| r.name == p.file)) {
+        let recs = masked_recordings(&built, recordings)?;
+        let scored = calibrate::scored(&built.set, &recs, &truth);
+        if scored.iter().any(|p| recs.iter().any(|r| r.name == p.file)) {
             calibration = Some((
-                held.len(),
-                calibrate_built(&mut built, &held, &truth, a.tolerance)?,
+                recs.len(),
+                calibrate_built(&mut built, &recs, &truth, a.tolerance)?,
             ));
         } else {
             eprintln!(

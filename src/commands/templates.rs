@@ -457,7 +457,7 @@ fn cal_json(c: &Calibration) -> serde_json::Value {
     })
 }
 
-/// The calibration of a build: held-out recordings, then the EMD and SPRING sweeps.
+/// The calibration of a build: the recordings spotted, then the EMD and SPRING sweeps.
 type Calibrated = (usize, (Sweep, Sweep));
 
 fn sweep_json(sw: &Sweep) -> serde_json::Value {

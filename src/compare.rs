@@ -6,8 +6,8 @@
 //! side (the paper's 128-frame clips can keep every frame as a key point, DESIGN.md "Capacity");
 //! a larger one is allocated on first need, up to [`MAX_KEY_POINTS`].
 
-use morphmatch_core::distance::{motion_distance, Distance};
-use morphmatch_core::emd::DEFAULT_LAMBDA;
+use morphmatch_core::distance::{motion_distance_known, Distance};
+use morphmatch_core::emd::{Extent, DEFAULT_LAMBDA};
 use morphmatch_core::error::DistanceError;
 use morphmatch_core::{EmdSolver, Feature, Ground};
 
@@ -23,6 +23,11 @@ pub struct MotionFeatures {
     pub joints: Vec<Vec<Feature>>,
     /// Per joint, its ground distance parameters.
     pub grounds: Vec<Ground>,
+    /// Per joint, its features' [`Extent`], computed once so that every comparison of the clip
+    /// skips a pass over each set; empty when a set is one the core rejects (its comparisons
+    /// then report the error). One that no longer fits its joint's features (changed since) is
+    /// recomputed by the core.
+    extents: Vec<Extent>,
 }
 
 impl MotionFeatures {
@@ -40,7 +45,34 @@ impl MotionFeatures {
             .iter()
             .map(|&kind| Ground { lambda, kind })
             .collect();
-        Ok(MotionFeatures { joints, grounds })
+        Ok(MotionFeatures::new(joints, grounds))
+    }
+
+    /// Features and grounds, with their extents.
+    pub fn new(joints: Vec<Vec<Feature>>, grounds: Vec<Ground>) -> Self {
+        let extents = joints
+            .iter()
+            .map(|f| Extent::of(f).ok())
+            .collect::<Option<Vec<_>>>()
+            .unwrap_or_default();
+        MotionFeatures {
+            joints,
+            grounds,
+            extents,
+        }
+    }
+
+    /// Append `other`'s joints (a derived channel: the root's velocity).
+    pub fn extend(&mut self, other: MotionFeatures) {
+        let known =
+            self.extents.len() == self.joints.len() && other.extents.len() == other.joints.len();
+        self.joints.extend(other.joints);
+        self.grounds.extend(other.grounds);
+        if known {
+            self.extents.extend(other.extents);
+        } else {
+            self.extents.clear();
+        }
     }
 
     /// The features at the paper's settings: epsilon 10, lambda 128.
@@ -97,14 +129,25 @@ impl Comparer {
     ) -> Result<Distance, DistanceError> {
         let sa: Vec<&[Feature]> = a.joints.iter().map(Vec::as_slice).collect();
         let sb: Vec<&[Feature]> = b.joints.iter().map(Vec::as_slice).collect();
+        // Without every extent known (empty) the core computes them and reports a bad set.
+        let (ea, eb) = (&a.extents, &b.extents);
         if a.max_key_points().max(b.max_key_points()) <= 128 {
-            return motion_distance(&mut self.small, &sa, &sb, weights, &a.grounds, bound);
+            return motion_distance_known(
+                &mut self.small,
+                &sa,
+                ea,
+                &sb,
+                eb,
+                weights,
+                &a.grounds,
+                bound,
+            );
         }
         let large = self.large.get_or_insert_with(|| {
             // 16 MiB: built on the heap, never on the stack.
             boxed_solver::<MAX_KEY_POINTS>()
         });
-        motion_distance(large, &sa, &sb, weights, &a.grounds, bound)
+        motion_distance_known(large, &sa, ea, &sb, eb, weights, &a.grounds, bound)
     }
 
     /// The exact distance (no bound: the core never abandons).

@@ -265,8 +265,7 @@ impl Space {
                     .map_err(|e| Error::new(e).context(ctx()))?;
                     let vf = MotionFeatures::of(&vc, self.protocol.epsilon, self.protocol.lambda)
                         .map_err(|e| Error::new(e).context(ctx()))?;
-                    f.joints.extend(vf.joints);
-                    f.grounds.extend(vf.grounds);
+                    f.extend(vf);
                 }
                 Ok(Prepared::Features(f))
             }

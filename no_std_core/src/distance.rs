@@ -24,7 +24,7 @@
 //! for the bounds (computed twice: once for the total, once as the joints are done, so that no
 //! per-joint storage is needed).
 
-use crate::emd::{EmdSolver, Ground};
+use crate::emd::{EmdSolver, Extent, Ground};
 use crate::error::DistanceError;
 use crate::motion::{Feature, JointKind};
 
@@ -262,9 +262,47 @@ pub fn motion_distance<const N: usize>(
     grounds: &[Ground],
     bound: f32,
 ) -> Result<Distance, DistanceError> {
-    distance_with(solver, a, b, weights, grounds, bound, |k| {
-        centroid_bound(a[k], b[k], &grounds[k])
-    })
+    distance_with(
+        solver,
+        a,
+        b,
+        weights,
+        grounds,
+        bound,
+        |k| centroid_bound(a[k], b[k], &grounds[k]),
+        None,
+    )
+}
+
+/// [`motion_distance`] with each set's [`Extent`] known (`ea[k]` of `a[k]`, `eb[k]` of `b[k]`;
+/// a slice of another length counts as none known): the same result, bit for bit, without a
+/// pass over every set per call. For a caller that compares the same sets many times (every pair
+/// of a database: `morphmatch eval`).
+///
+/// # Errors
+/// As [`motion_distance`].
+#[allow(clippy::too_many_arguments)]
+pub fn motion_distance_known<const N: usize>(
+    solver: &mut EmdSolver<N>,
+    a: &[&[Feature]],
+    ea: &[Extent],
+    b: &[&[Feature]],
+    eb: &[Extent],
+    weights: &[f32],
+    grounds: &[Ground],
+    bound: f32,
+) -> Result<Distance, DistanceError> {
+    let known = (ea.len() == a.len() && eb.len() == b.len()).then_some((ea, eb));
+    distance_with(
+        solver,
+        a,
+        b,
+        weights,
+        grounds,
+        bound,
+        |k| centroid_bound(a[k], b[k], &grounds[k]),
+        known,
+    )
 }
 
 /// [`motion_distance`] with the per-joint lower bounds given: `lower[k]` must be at most joint
@@ -288,7 +326,16 @@ pub fn motion_distance_with_bounds<const N: usize>(
     if lower.len() != a.len() {
         return Err(DistanceError::JointCountMismatch);
     }
-    distance_with(solver, a, b, weights, grounds, bound, given_bounds(lower))
+    distance_with(
+        solver,
+        a,
+        b,
+        weights,
+        grounds,
+        bound,
+        given_bounds(lower),
+        None,
+    )
 }
 
 /// Joint k's lower bound from per-joint bounds given by the caller: `lower[k]`, NaN counted as 0
@@ -304,7 +351,9 @@ pub(crate) fn given_bounds(lower: &[f32]) -> impl Fn(usize) -> f32 + '_ {
     }
 }
 
-/// The motion distance with `joint_bound(k)` as joint k's (unweighted) lower bound.
+/// The motion distance with `joint_bound(k)` as joint k's (unweighted) lower bound and the sets'
+/// extents if `known`.
+#[allow(clippy::too_many_arguments)]
 fn distance_with<const N: usize>(
     solver: &mut EmdSolver<N>,
     a: &[&[Feature]],
@@ -313,6 +362,7 @@ fn distance_with<const N: usize>(
     grounds: &[Ground],
     bound: f32,
     joint_bound: impl Fn(usize) -> f32,
+    known: Option<(&[Extent], &[Extent])>,
 ) -> Result<Distance, DistanceError> {
     let mut sum = match JointSum::start(a, b, weights, grounds, bound, &joint_bound)? {
         Ok(sum) => sum,
@@ -320,7 +370,16 @@ fn distance_with<const N: usize>(
     };
     let mut budget = u32::MAX;
     loop {
-        if let Some(d) = sum.step(solver, a, b, weights, grounds, &joint_bound, &mut budget)? {
+        if let Some(d) = sum.step_inner(
+            solver,
+            a,
+            b,
+            weights,
+            grounds,
+            &joint_bound,
+            &mut budget,
+            known,
+        )? {
             return Ok(d);
         }
     }
@@ -410,6 +469,22 @@ impl JointSum {
         joint_bound: &impl Fn(usize) -> f32,
         budget: &mut u32,
     ) -> Result<Option<Distance>, DistanceError> {
+        self.step_inner(solver, a, b, weights, grounds, joint_bound, budget, None)
+    }
+
+    /// [`JointSum::step`] with the sets' extents when known.
+    #[allow(clippy::too_many_arguments)]
+    fn step_inner<const N: usize>(
+        &mut self,
+        solver: &mut EmdSolver<N>,
+        a: &[&[Feature]],
+        b: &[&[Feature]],
+        weights: &[f32],
+        grounds: &[Ground],
+        joint_bound: &impl Fn(usize) -> f32,
+        budget: &mut u32,
+        known: Option<(&[Extent], &[Extent])>,
+    ) -> Result<Option<Distance>, DistanceError> {
         let j = a.len();
         if b.len() != j || weights.len() != j || grounds.len() != j {
             return Err(DistanceError::JointCountMismatch);
@@ -436,8 +511,12 @@ impl JointSum {
                     // Computed in full: exact, even if above the bound.
                     return Ok(Some(Distance::Exact(self.exact)));
                 }
+                let (ea, eb) = match known {
+                    Some((ea, eb)) => (ea.get(k), eb.get(k)),
+                    None => (None, None),
+                };
                 let started = solver
-                    .start(a[k], b[k], &grounds[k])
+                    .start_known(a[k], ea, b[k], eb, &grounds[k])
                     .map_err(|error| DistanceError::Emd { joint: k, error })?;
                 *budget = budget.saturating_sub(solver.work());
                 match started {
@@ -544,6 +623,37 @@ mod tests {
         // Here the centroid bounds are tight: the sum of bounds alone (30) decides.
         let cut = motion_distance(&mut s, &a, &b, &w, &g, 29.0).unwrap();
         assert_eq!(cut, Distance::Abandoned { lower_bound: 30.0 });
+    }
+
+    #[test]
+    fn known_extents_change_nothing() {
+        let mut s = EmdSolver::<8>::new();
+        let sets: [[Feature; 5]; 3] = core::array::from_fn(|k| {
+            core::array::from_fn(|i| {
+                let x = (i * 7 + k * 3) as f32 % 5.0;
+                Feature::new([x, -x, 0.5 * x], i as f32 / 4.0, 0.2)
+            })
+        });
+        let a: [&[Feature]; 3] = [&sets[0], &sets[1], &sets[2]];
+        let b: [&[Feature]; 3] = [&sets[2], &sets[0], &sets[1][..4]];
+        let ea = a.map(|f| Extent::of(f).unwrap());
+        let eb = b.map(|f| Extent::of(f).unwrap());
+        let g = [Ground::default(); 3];
+        let w = [1.0, 0.5, 2.0];
+        // b's last set has another mass: the core's mismatch error either way.
+        let want = motion_distance(&mut s, &a, &b, &w, &g, f32::INFINITY);
+        let got = motion_distance_known(&mut s, &a, &ea, &b, &eb, &w, &g, f32::INFINITY);
+        assert_eq!(got, want);
+        let b: [&[Feature]; 3] = [&sets[2], &sets[0], &sets[1]];
+        let eb = b.map(|f| Extent::of(f).unwrap());
+        for bound in [f32::INFINITY, 1.0] {
+            let want = motion_distance(&mut s, &a, &b, &w, &g, bound).unwrap();
+            let got = motion_distance_known(&mut s, &a, &ea, &b, &eb, &w, &g, bound).unwrap();
+            assert_eq!(got, want);
+            // Extents of the wrong count are ignored; swapped ones do not fit and are redone.
+            let got = motion_distance_known(&mut s, &a, &ea[..1], &b, &ea, &w, &g, bound).unwrap();
+            assert_eq!(got, want);
+        }
     }
 
     #[test]

@@ -330,7 +330,23 @@ impl<const N: usize> EmdSolver<N> {
         b: &[Feature],
         g: &Ground,
     ) -> Result<Option<f32>, EmdError> {
-        self.start_with(a, b, g, None)
+        self.start_with(a, b, g, None, (None, None))
+    }
+
+    /// [`EmdSolver::start`] with the sets' [`Extent`]s when the caller keeps them (`None`: this
+    /// call computes it): the same result, bit for bit, without a pass over each known set.
+    ///
+    /// # Errors
+    /// As [`EmdSolver::start`].
+    pub fn start_known(
+        &mut self,
+        a: &[Feature],
+        ea: Option<&Extent>,
+        b: &[Feature],
+        eb: Option<&Extent>,
+        g: &Ground,
+    ) -> Result<Option<f32>, EmdError> {
+        self.start_with(a, b, g, None, (ea, eb))
     }
 
     /// [`EmdSolver::start`] with the starting basis chosen: northwest corner (`Some(true)`),
@@ -341,6 +357,7 @@ impl<const N: usize> EmdSolver<N> {
         b: &[Feature],
         g: &Ground,
         northwest: Option<bool>,
+        known: (Option<&Extent>, Option<&Extent>),
     ) -> Result<Option<f32>, EmdError> {
         self.run = None;
         self.work = 0;
@@ -357,8 +374,8 @@ impl<const N: usize> EmdSolver<N> {
         if !(g.lambda.is_finite() && g.lambda >= 0.0) {
             return Err(EmdError::BadLambda);
         }
-        let ea = Extent::of(a)?;
-        let eb = Extent::of(b)?;
+        let ea = Extent::known_or_of(known.0, a)?;
+        let eb = Extent::known_or_of(known.1, b)?;
         let (sa, sb) = (ea.mass, eb.mass);
         if (sa - sb).abs() > 1e-3 * sa.max(sb) {
             return Err(EmdError::MassMismatch);
@@ -922,14 +939,24 @@ impl<const N: usize> EmdSolver<N> {
 }
 
 /// One set's validated summary: total mass, bounding box of its channels and times, and
-/// whether it is in time order (as features are). One pass.
+/// whether it is in time order (as features are). One pass ([`Extent::of`]).
+///
+/// A caller that compares the same sets many times (all pairs of a database) computes each
+/// set's extent once and gives it to [`EmdSolver::start_known`]. An extent carries its set's
+/// length and its first and last features: one that does not fit the set it is given with is
+/// recomputed, so a stale extent costs a pass, not a wrong bound. (A set changed inside while
+/// its length and ends stayed is the caller's error: its distance may then be wrong, but
+/// nothing panics.)
 ///
 /// The northwest-corner start suits a problem whose sets are both in time order and whose time
 /// term weighs at least [`TIME_SHARE`] of the largest channel span (lambda times the sets' joint
 /// time span against it): the optimal flow is then close to the monotone one in time (the soft
 /// Sakoe-Chiba band of DESIGN.md), which the northwest corner is.
-#[derive(Debug, Clone, Copy)]
-struct Extent {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extent {
+    len: usize,
+    /// The first and last features' bits (x, y, z, t, m): the fit check.
+    ends: [[u32; 5]; 2],
     mass: f32,
     lo: [f32; 3],
     hi: [f32; 3],
@@ -942,7 +969,10 @@ impl Extent {
     /// Validate a set's masses and coordinates and summarise it. The mass is summed in f64,
     /// which is exact for any realistic set of f32 masses, so that two orderings of the same
     /// masses give the same total and identical sets normalise to identical masses.
-    fn of(s: &[Feature]) -> Result<Extent, EmdError> {
+    ///
+    /// # Errors
+    /// [`EmdError::NonFinite`], [`EmdError::BadMass`], as [`EmdSolver::emd`] reports them.
+    pub fn of(s: &[Feature]) -> Result<Extent, EmdError> {
         let mut total = 0.0f64;
         let mut lo = [f32::INFINITY; 3];
         let mut hi = [f32::NEG_INFINITY; 3];
@@ -978,6 +1008,8 @@ impl Extent {
                 }),
         };
         Ok(Extent {
+            len: s.len(),
+            ends: Self::ends(s),
             mass,
             lo,
             hi,
@@ -985,6 +1017,35 @@ impl Extent {
             t1,
             sorted,
         })
+    }
+
+    fn ends(s: &[Feature]) -> [[u32; 5]; 2] {
+        let bits = |f: &Feature| {
+            [
+                f.p[0].to_bits(),
+                f.p[1].to_bits(),
+                f.p[2].to_bits(),
+                f.t.to_bits(),
+                f.m.to_bits(),
+            ]
+        };
+        match (s.first(), s.last()) {
+            (Some(a), Some(b)) => [bits(a), bits(b)],
+            _ => [[0; 5]; 2],
+        }
+    }
+
+    /// Whether this extent fits `s` (its length and end features).
+    fn fits(&self, s: &[Feature]) -> bool {
+        self.len == s.len() && self.ends == Self::ends(s)
+    }
+
+    /// `known` if it fits `s`, else `s`'s own.
+    fn known_or_of(known: Option<&Extent>, s: &[Feature]) -> Result<Extent, EmdError> {
+        match known {
+            Some(e) if e.fits(s) => Ok(*e),
+            _ => Extent::of(s),
+        }
     }
 
     /// The bounding box of both sets (the mass and order are `self`'s).
@@ -1188,7 +1249,10 @@ mod tests {
                     let b = rng.set(n - 1);
                     let (a, b) = (&a[..n], &b[..n - 1]);
                     let mut solve = |nw: bool| {
-                        assert!(s.start_with(a, b, &g, Some(nw)).unwrap().is_none());
+                        assert!(s
+                            .start_with(a, b, &g, Some(nw), (None, None))
+                            .unwrap()
+                            .is_none());
                         loop {
                             if let Some(d) = s.resume(u32::MAX).unwrap() {
                                 return (d, s.stats().pivots);
@@ -1204,6 +1268,56 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn known_extents_give_the_same_bits_and_a_stale_one_is_recomputed() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let g = Ground::default();
+        let mut s = EmdSolver::<64>::new();
+        let mut r = EmdSolver::<64>::new();
+        let finish = |r: &mut EmdSolver<64>, started: Option<f32>| match started {
+            Some(d) => d,
+            None => loop {
+                if let Some(d) = r.resume(u32::MAX).unwrap() {
+                    break d;
+                }
+            },
+        };
+        for n in [1usize, 2, 3, 9, 33, 64] {
+            for _ in 0..10 {
+                let (a, b, c) = (rng.set(n), rng.set(n.max(3) - 2), rng.set(n));
+                let (a, b, c) = (&a[..n], &b[..n.max(3) - 2], &c[..n]);
+                let want = s.emd(a, b, &g).unwrap();
+                let (ea, eb, ec) = (
+                    Extent::of(a).unwrap(),
+                    Extent::of(b).unwrap(),
+                    Extent::of(c).unwrap(),
+                );
+                for (ka, kb) in [
+                    (Some(&ea), Some(&eb)),
+                    (Some(&ea), None),
+                    (None, Some(&eb)),
+                    // Another set's extents: they do not fit, so they are recomputed.
+                    (Some(&ec), Some(&ec)),
+                ] {
+                    let started = r.start_known(a, ka, b, kb, &g).unwrap();
+                    let got = finish(&mut r, started);
+                    assert_eq!(got.to_bits(), want.to_bits(), "n={n}");
+                    assert_eq!(r.stats(), s.stats(), "n={n}");
+                }
+            }
+        }
+        // A bad set is reported whatever extent comes with it.
+        let mut bad = rng.set(4);
+        bad[2].m = f32::NAN;
+        let good = rng.set(4);
+        let e = Extent::of(&good[..4]).unwrap();
+        assert_eq!(Extent::of(&bad[..4]), Err(EmdError::NonFinite));
+        assert_eq!(
+            r.start_known(&bad[..4], Some(&e), &good[..4], Some(&e), &g),
+            Err(EmdError::NonFinite)
+        );
     }
 
     #[test]

@@ -176,30 +176,34 @@ impl Centroid {
 /// costs at least that much). Sets are sorted by `t`, as features are (unsorted sets give a
 /// number that is no bound); O(n + m). Non-finite or massless input gives 0, always valid.
 pub fn time_bound(a: &[Feature], b: &[Feature], lambda: f32) -> f32 {
-    let (ta, tb) = (
-        a.iter().map(|f| f.m).sum::<f32>(),
-        b.iter().map(|f| f.m).sum::<f32>(),
-    );
-    let finite_t = a.iter().chain(b).all(|f| f.t.is_finite());
-    if !(finite_t && ta > 0.0 && tb > 0.0 && ta.is_finite() && tb.is_finite() && lambda.is_finite())
+    // Total masses and the finiteness of the times, in one pass a set.
+    let summary = |s: &[Feature]| {
+        let mut total = 0.0f32;
+        let mut finite = true;
+        for f in s {
+            total += f.m;
+            finite &= f.t.is_finite();
+        }
+        (total, finite)
+    };
+    let ((ta, fin_a), (tb, fin_b)) = (summary(a), summary(b));
+    if !(fin_a
+        && fin_b
+        && ta > 0.0
+        && tb > 0.0
+        && ta.is_finite()
+        && tb.is_finite()
+        && lambda.is_finite())
     {
         return 0.0;
     }
+    // Merge the two time lists: between consecutive times the cumulative masses differ by
+    // |fa - fb|. Both sets are non-empty here (positive totals).
     let (mut i, mut j) = (0, 0);
     let (mut fa, mut fb) = (0.0f32, 0.0f32);
-    let mut t = f32::NAN;
+    let mut t = a[0].t.min(b[0].t);
     let mut area = 0.0f32;
-    while i < a.len() || j < b.len() {
-        let next = match (a.get(i), b.get(j)) {
-            (Some(x), Some(y)) => x.t.min(y.t),
-            (Some(x), None) => x.t,
-            (None, Some(y)) => y.t,
-            (None, None) => break,
-        };
-        if t.is_finite() {
-            area += (fa - fb).abs() * (next - t);
-        }
-        t = next;
+    loop {
         while i < a.len() && a[i].t <= t {
             fa += a[i].m / ta;
             i += 1;
@@ -208,6 +212,14 @@ pub fn time_bound(a: &[Feature], b: &[Feature], lambda: f32) -> f32 {
             fb += b[j].m / tb;
             j += 1;
         }
+        let next = match (a.get(i), b.get(j)) {
+            (Some(x), Some(y)) => x.t.min(y.t),
+            (Some(x), None) => x.t,
+            (None, Some(y)) => y.t,
+            (None, None) => break,
+        };
+        area += (fa - fb).abs() * (next - t);
+        t = next;
     }
     let v = lambda * area * (1.0 - 1e-5);
     if v.is_finite() && v > 0.0 {

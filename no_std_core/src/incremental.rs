@@ -209,32 +209,24 @@ impl<const P: usize> Incremental<P> {
         })
     }
 
-    /// The value of the simplified curve (key points, then the current sample) at `frame`.
-    fn value_at(&self, frame: u64) -> Option<Sample> {
-        let cur = self.current()?;
-        // The vertex list: stored key points, then the current sample if it is not a key.
-        let vertices = self.len + usize::from(cur.frame != self.key(self.len - 1).frame);
-        let vertex = |k: usize| if k < self.len { self.key(k) } else { cur };
-        // The last vertex at or before `frame`.
-        let mut lo = None;
-        for k in (0..vertices).rev() {
-            if vertex(k).frame <= frame {
-                lo = Some(k);
-                break;
-            }
+    /// The simplified curve's value at `frame`, from stored key `lo`, the last vertex at or
+    /// before it, and the next vertex (the next key, or the current sample `cur`).
+    fn interpolate(&self, lo: usize, frame: u64, cur: KeyPoint) -> Sample {
+        let a = self.key(lo);
+        let b = if lo + 1 < self.len {
+            self.key(lo + 1)
+        } else {
+            cur
+        };
+        if a.frame == frame || b.frame == a.frame {
+            return a.p;
         }
-        let lo = lo?;
-        let a = vertex(lo);
-        if a.frame == frame || lo + 1 == vertices {
-            return Some(a.p);
-        }
-        let b = vertex(lo + 1);
         let s = frames_f32(frame - a.frame) / frames_f32(b.frame - a.frame);
-        Some([
+        [
             a.p[0] + (b.p[0] - a.p[0]) * s,
             a.p[1] + (b.p[1] - a.p[1]) * s,
             a.p[2] + (b.p[2] - a.p[2]) * s,
-        ])
+        ]
     }
 
     /// The features of the window `[start, now]` (frame numbers, `now` the current frame) into
@@ -271,14 +263,19 @@ impl<const P: usize> Incremental<P> {
             n += 1;
             Ok(())
         };
-        put(
-            start,
-            self.value_at(start).ok_or(StreamError::NotEnoughFrames)?,
-        )?;
-        for kp in self.keys() {
-            if kp.frame > start && kp.frame < cur.frame {
-                put(kp.frame, kp.p)?;
+        // The last stored key at or before `start` (key 0 is, by the checks above): the walk
+        // back passes only the window's own keys, not the whole ring.
+        let mut lo = self.len - 1;
+        while lo > 0 && self.key(lo).frame > start {
+            lo -= 1;
+        }
+        put(start, self.interpolate(lo, start, cur))?;
+        for k in lo + 1..self.len {
+            let kp = self.key(k);
+            if kp.frame >= cur.frame {
+                break;
             }
+            put(kp.frame, kp.p)?;
         }
         put(cur.frame, cur.p)?;
         assign_masses(&mut out[..n]);

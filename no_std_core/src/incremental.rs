@@ -229,16 +229,10 @@ impl<const P: usize> Incremental<P> {
         ]
     }
 
-    /// The features of the window `[start, now]` (frame numbers, `now` the current frame) into
-    /// `out`: the polyline's value at `start`, the key points strictly inside, and the current
-    /// sample, `t` renormalised to [0, 1] over the window and masses summing to 1. Returns how
-    /// many.
-    ///
-    /// # Errors
-    /// [`StreamError::NotEnoughFrames`] when the stream has no frame at `start` yet or the window
-    /// is shorter than 2 frames; [`StreamError::CapacityExceeded`] when `out` is too small or a
-    /// key point the window needs was overwritten.
-    pub fn window(&self, start: u64, out: &mut [Feature]) -> Result<usize, StreamError> {
+    /// The checks of a window `[start, now]` (as [`Incremental::window`]'s errors), and the
+    /// last stored key at or before `start` with the current sample. The walk back passes only
+    /// the window's own keys, not the whole ring.
+    fn reach(&self, start: u64) -> Result<(usize, KeyPoint), StreamError> {
         let cur = self.current().ok_or(StreamError::NotEnoughFrames)?;
         let first = self.key(0).frame;
         if start < first && self.overwritten {
@@ -251,6 +245,57 @@ impl<const P: usize> Incremental<P> {
         if start < first || start >= cur.frame {
             return Err(StreamError::NotEnoughFrames);
         }
+        // Key 0 is at or before `start`, by the checks above.
+        let mut lo = self.len - 1;
+        while lo > 0 && self.key(lo).frame > start {
+            lo -= 1;
+        }
+        Ok((lo, cur))
+    }
+
+    /// The length of the simplified curve over the window `[start, now]`, and its number of
+    /// points: the polyline through the window's features ([`Incremental::window`]'s points, in
+    /// order), without building them. Steps that are not finite count 0. The same number, bit
+    /// for bit, as summing the features' steps.
+    ///
+    /// # Errors
+    /// As [`Incremental::window`], except that no output can be too small.
+    pub fn path_length(&self, start: u64) -> Result<(f32, usize), StreamError> {
+        let (lo, cur) = self.reach(start)?;
+        let mut path = 0.0f32;
+        let mut step = |a: &Sample, b: &Sample| {
+            let d = (0..3).map(|c| (b[c] - a[c]) * (b[c] - a[c])).sum::<f32>();
+            let s = crate::float::sqrtf(d);
+            if s.is_finite() {
+                path += s;
+            }
+        };
+        let mut prev = self.interpolate(lo, start, cur);
+        let mut points = 2;
+        for k in lo + 1..self.len {
+            let kp = self.key(k);
+            if kp.frame >= cur.frame {
+                break;
+            }
+            step(&prev, &kp.p);
+            prev = kp.p;
+            points += 1;
+        }
+        step(&prev, &cur.p);
+        Ok((path, points))
+    }
+
+    /// The features of the window `[start, now]` (frame numbers, `now` the current frame) into
+    /// `out`: the polyline's value at `start`, the key points strictly inside, and the current
+    /// sample, `t` renormalised to [0, 1] over the window and masses summing to 1. Returns how
+    /// many.
+    ///
+    /// # Errors
+    /// [`StreamError::NotEnoughFrames`] when the stream has no frame at `start` yet or the window
+    /// is shorter than 2 frames; [`StreamError::CapacityExceeded`] when `out` is too small or a
+    /// key point the window needs was overwritten.
+    pub fn window(&self, start: u64, out: &mut [Feature]) -> Result<usize, StreamError> {
+        let (lo, cur) = self.reach(start)?;
         let span = frames_f32(cur.frame - start);
         let cap = out.len();
         let mut n = 0;
@@ -263,12 +308,6 @@ impl<const P: usize> Incremental<P> {
             n += 1;
             Ok(())
         };
-        // The last stored key at or before `start` (key 0 is, by the checks above): the walk
-        // back passes only the window's own keys, not the whole ring.
-        let mut lo = self.len - 1;
-        while lo > 0 && self.key(lo).frame > start {
-            lo -= 1;
-        }
         put(start, self.interpolate(lo, start, cur))?;
         for k in lo + 1..self.len {
             let kp = self.key(k);
@@ -348,6 +387,33 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn path_length_is_the_motion_of_the_window_features() {
+        let mut inc = Incremental::<64>::new();
+        let mut out = [Feature::default(); 64];
+        for i in 0..300u64 {
+            let t = i as f32 * 0.07;
+            inc.push(i, [20.0 * libm::sinf(t), (i % 23) as f32, 3.0], 1.0);
+            for back in [1u64, 7, 40, 120] {
+                let Some(start) = i.checked_sub(back) else {
+                    continue;
+                };
+                let (path, points) = inc.path_length(start).unwrap();
+                let n = inc.window(start, &mut out).unwrap();
+                let sets = [out];
+                let want = crate::matcher::motion(&sets, &[n], &[1.0]);
+                assert_eq!(path.to_bits(), want.to_bits(), "frame {i} back {back}");
+                assert_eq!(points, n);
+            }
+        }
+        // The same errors as a window's.
+        assert_eq!(inc.path_length(299), Err(StreamError::NotEnoughFrames));
+        assert_eq!(
+            Incremental::<4>::new().path_length(0),
+            Err(StreamError::NotEnoughFrames)
+        );
     }
 
     #[test]

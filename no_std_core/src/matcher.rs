@@ -311,9 +311,10 @@ struct Track {
 }
 
 /// Work ([`MatcherConfig::budget`]'s unit, an EMD cost-matrix cell) charged per key point for
-/// a window's features, for its centroids (three sines and cosines a point), and for decoding a
-/// template and its time bound: about their cost on a Cortex-M4F relative to a cell.
+/// a window's features, for its motion (the motion gate's path length), for its centroids (three
+/// sines and cosines a point), and for decoding a template and its time bound: about their cost on a Cortex-M4F relative to a cell.
 const WINDOW_WORK: u32 = 2;
+const MOTION_WORK: u32 = 1;
 const CENTROID_WORK: u32 = 8;
 const TEMPLATE_WORK: u32 = 2;
 
@@ -841,8 +842,11 @@ impl<
         if !self.advance(&mut left)? {
             return Ok(());
         }
-        // Whether `win_centroids` are those of the window in `win` (`win_at`).
+        // Whether `win_centroids` are those of the window in `win` (`win_at`); the window whose
+        // motion is `win_motion` (computed from the simplifiers, before and without its
+        // features: a window every template's gate rejects is never built).
         let mut centroids_ready = false;
+        let mut motion_at = None;
         for si in 0..self.cfg.scale_count {
             let s = self.cfg.scales[si];
             let bit = 1u8 << si;
@@ -863,25 +867,40 @@ impl<
                     continue;
                 }
                 let start = frame + 1 - len;
-                if self.win_at != Some((start, frame)) {
-                    self.window_features(start, frame)?;
-                    left = left.saturating_sub(
-                        WINDOW_WORK * self.win_len[..n].iter().sum::<usize>() as u32,
-                    );
-                    centroids_ready = false;
-                    if self.cfg.motion_gate.is_some() {
-                        self.win_motion =
-                            motion(&self.win[..n], &self.win_len[..n], &self.weights[..n]);
-                    }
-                    self.win_at = Some((start, frame));
-                }
                 self.stats.windows += 1;
                 if let Some(g) = self.cfg.motion_gate {
+                    if motion_at != Some(start) {
+                        self.win_motion = match self.cfg.mode {
+                            // `motion`'s sum, from the simplifiers' polylines.
+                            FeatureMode::Incremental => {
+                                let mut total = 0.0f32;
+                                let mut points = 0;
+                                for j in 0..n {
+                                    let (path, count) = self.simp[j].path_length(start)?;
+                                    total += self.weights[j] * path;
+                                    points += count;
+                                }
+                                left = left.saturating_sub(MOTION_WORK * points as u32);
+                                total
+                            }
+                            // Batch features are not the simplifiers': their own motion.
+                            FeatureMode::Batch => {
+                                if self.build_window(start, frame, &mut left)? {
+                                    centroids_ready = false;
+                                }
+                                motion(&self.win[..n], &self.win_len[..n], &self.weights[..n])
+                            }
+                        };
+                        motion_at = Some(start);
+                    }
                     let t = self.tpl_motion[k];
                     if t > 0.0 && !(self.win_motion * g >= t && self.win_motion <= t * g) {
                         self.stats.gated += 1;
                         continue;
                     }
+                }
+                if self.build_window(start, frame, &mut left)? {
+                    centroids_ready = false;
                 }
                 // The window's centroids, once a template of its length passes the gate.
                 if !centroids_ready {
@@ -957,6 +976,24 @@ impl<
             }
         }
         Ok(())
+    }
+
+    /// The features of window `[start, frame]` into `win`, unless they are there already
+    /// (`win_at`); their work is taken off `left`. `true` when they were built.
+    fn build_window(
+        &mut self,
+        start: u64,
+        frame: u64,
+        left: &mut u32,
+    ) -> Result<bool, StreamError> {
+        if self.win_at == Some((start, frame)) {
+            return Ok(false);
+        }
+        self.window_features(start, frame)?;
+        let points = self.win_len[..self.joints].iter().sum::<usize>() as u32;
+        *left = left.saturating_sub(WINDOW_WORK * points);
+        self.win_at = Some((start, frame));
+        Ok(true)
     }
 
     /// Step the active joint sum while the frame's work lasts (`left`, taken off as it is

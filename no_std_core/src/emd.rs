@@ -445,7 +445,9 @@ impl<const N: usize> EmdSolver<N> {
         // the unit mass) of the optimum.
         let tol = max_cost * (4 * (n + m)) as f32 * f32::EPSILON;
         self.next_row = 0;
-        self.work = (n * width + basis + n + m) as u32;
+        // Work counts the problem's own cells, not the padding, so that it is the same on every
+        // target (a budgeted host run and the firmware stop at the same points).
+        self.work = (n * m + basis + n + m) as u32;
         self.run = Some(Run {
             n,
             m,
@@ -469,7 +471,7 @@ impl<const N: usize> EmdSolver<N> {
         let r = self.run.ok_or(EmdError::Numerical)?;
         let before = self.work;
         loop {
-            let Some((i, j)) = self.price(r.n, r.width, r.block, r.tol) else {
+            let Some((i, j)) = self.price(r.n, r.m, r.width, r.block, r.tol) else {
                 self.run = None;
                 return Ok(Some(self.objective(r.n, r.m)));
             };
@@ -800,7 +802,14 @@ impl<const N: usize> EmdSolver<N> {
     /// columns (m rounded up to a multiple of 8 where the capacity allows; padding costs +inf),
     /// and return the most negative reduced cost below `-tol` once a block of `block` rows has
     /// been scanned and one was found. `None` after a full round without one: optimal.
-    fn price(&mut self, n: usize, width: usize, block: usize, tol: f32) -> Option<(usize, usize)> {
+    fn price(
+        &mut self,
+        n: usize,
+        m: usize,
+        width: usize,
+        block: usize,
+        tol: f32,
+    ) -> Option<(usize, usize)> {
         let mut best = -tol;
         let mut best_row = None;
         let v = &self.v[..width];
@@ -819,7 +828,7 @@ impl<const N: usize> EmdSolver<N> {
             }
         }
         self.next_row = i;
-        self.work = self.work.saturating_add((scanned_rows * width) as u32);
+        self.work = self.work.saturating_add((scanned_rows * m) as u32);
         // The column: the first one attaining the winning row's minimum.
         let i = best_row?;
         let mut bj = 0;
@@ -1097,9 +1106,28 @@ fn block_rows(n: usize, m: usize) -> usize {
 }
 
 /// The lanes of the pricing minimum and the multiple rows are padded to: four, an SSE or NEON
-/// register of f32. Eight, which pads the CMU benchmark's rows of about ten key points further,
-/// made `eval`'s EMD all pairs 4% slower (0.44 s against 0.425 s in the same runs).
+/// register of f32, where the target has vectors. Eight, which pads the CMU benchmark's rows of
+/// about ten key points further, made `eval`'s EMD all pairs 4% slower (0.44 s against 0.425 s
+/// in the same runs). One (no padding) on a scalar FPU such as the Cortex-M4F's, where padding
+/// cells cost as much as real ones. The result is the same bits either way: a padding cell is
+/// +inf and never prices, and minima and first-minimum columns do not depend on the lanes.
+#[cfg(any(
+    target_arch = "x86",
+    target_arch = "x86_64",
+    target_arch = "aarch64",
+    target_feature = "simd128",
+    target_feature = "neon"
+))]
 const LANES: usize = 4;
+/// See the vector targets' `LANES`.
+#[cfg(not(any(
+    target_arch = "x86",
+    target_arch = "x86_64",
+    target_arch = "aarch64",
+    target_feature = "simd128",
+    target_feature = "neon"
+)))]
+const LANES: usize = 1;
 
 /// `min_j (row_j - v_j)`, in [`LANES`] independent lanes so it compiles to vector minimums.
 #[inline]

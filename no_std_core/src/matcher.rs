@@ -311,8 +311,9 @@ struct Track {
 }
 
 /// Work ([`MatcherConfig::budget`]'s unit, an EMD cost-matrix cell) charged per key point for
-/// a window's features, for its motion (the motion gate's path length), for its centroids (three
-/// sines and cosines a point), and for decoding a template and its time bound: about their cost on a Cortex-M4F relative to a cell.
+/// a window's features, for its motion (the motion gate's path length), for its centroids
+/// (three sines and cosines a point), and for decoding a template and its time bound: about
+/// their cost on a Cortex-M4F relative to a cell.
 const WINDOW_WORK: u32 = 2;
 const MOTION_WORK: u32 = 1;
 const CENTROID_WORK: u32 = 8;

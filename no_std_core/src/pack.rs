@@ -660,8 +660,8 @@ impl<'a> TemplateView<'a> {
         let mut cur = self.index.features.get(off + 2..).unwrap_or(&[]);
         if let Some(block) = cur.get(..n * FEATURE_LEN) {
             // Parsing checked these bytes already (every float finite): read them straight,
-            // the same values the grammar gives, without its checks (this runs once a template
-            // a window in the streaming matcher).
+            // the same values the grammar gives, without its checks (the streaming matcher
+            // decodes a template for every window that passes its centroid bounds).
             for (slot, c) in out[..n].iter_mut().zip(block.chunks_exact(FEATURE_LEN)) {
                 let f = |k: usize| f32::from_le_bytes([c[k], c[k + 1], c[k + 2], c[k + 3]]);
                 *slot = Feature::new([f(0), f(4), f(8)], f(12), f(16));

@@ -274,21 +274,12 @@ pub fn motion_distance<const N: usize>(
     grounds: &[Ground],
     bound: f32,
 ) -> Result<Distance, DistanceError> {
-    distance_with(
-        solver,
-        a,
-        b,
-        weights,
-        grounds,
-        bound,
-        |k| centroid_bound(a[k], b[k], &grounds[k]),
-        None,
-    )
+    motion_distance_known(solver, a, &[], b, &[], weights, grounds, bound)
 }
 
 /// [`motion_distance`] with each set's [`Extent`] known (`ea[k]` of `a[k]`, `eb[k]` of `b[k]`;
-/// a slice of another length counts as none known): the same result, bit for bit, without a
-/// pass over every set per call. For a caller that compares the same sets many times (every pair
+/// joints past a slice's end are computed, and an extent that does not fit its set is
+/// recomputed): the same result, bit for bit, without a pass over every set per call. For a caller that compares the same sets many times (every pair
 /// of a database: `morphmatch eval`).
 ///
 /// # Errors
@@ -304,7 +295,6 @@ pub fn motion_distance_known<const N: usize>(
     grounds: &[Ground],
     bound: f32,
 ) -> Result<Distance, DistanceError> {
-    let known = (ea.len() == a.len() && eb.len() == b.len()).then_some((ea, eb));
     distance_with(
         solver,
         a,
@@ -313,7 +303,7 @@ pub fn motion_distance_known<const N: usize>(
         grounds,
         bound,
         |k| centroid_bound(a[k], b[k], &grounds[k]),
-        known,
+        (ea, eb),
     )
 }
 
@@ -346,7 +336,7 @@ pub fn motion_distance_with_bounds<const N: usize>(
         grounds,
         bound,
         given_bounds(lower),
-        None,
+        (&[], &[]),
     )
 }
 
@@ -364,7 +354,7 @@ pub(crate) fn given_bounds(lower: &[f32]) -> impl Fn(usize) -> f32 + '_ {
 }
 
 /// The motion distance with `joint_bound(k)` as joint k's (unweighted) lower bound and the sets'
-/// extents if `known`.
+/// extents as far as `known` gives them.
 #[allow(clippy::too_many_arguments)]
 fn distance_with<const N: usize>(
     solver: &mut EmdSolver<N>,
@@ -374,7 +364,7 @@ fn distance_with<const N: usize>(
     grounds: &[Ground],
     bound: f32,
     joint_bound: impl Fn(usize) -> f32,
-    known: Option<(&[Extent], &[Extent])>,
+    known: (&[Extent], &[Extent]),
 ) -> Result<Distance, DistanceError> {
     let mut sum = match JointSum::start(a, b, weights, grounds, bound, &joint_bound)? {
         Ok(sum) => sum,
@@ -481,10 +471,19 @@ impl JointSum {
         joint_bound: &impl Fn(usize) -> f32,
         budget: &mut u32,
     ) -> Result<Option<Distance>, DistanceError> {
-        self.step_inner(solver, a, b, weights, grounds, joint_bound, budget, None)
+        self.step_inner(
+            solver,
+            a,
+            b,
+            weights,
+            grounds,
+            joint_bound,
+            budget,
+            (&[], &[]),
+        )
     }
 
-    /// [`JointSum::step`] with the sets' extents when known.
+    /// [`JointSum::step`] with the sets' extents as far as `known` gives them.
     #[allow(clippy::too_many_arguments)]
     fn step_inner<const N: usize>(
         &mut self,
@@ -495,7 +494,7 @@ impl JointSum {
         grounds: &[Ground],
         joint_bound: &impl Fn(usize) -> f32,
         budget: &mut u32,
-        known: Option<(&[Extent], &[Extent])>,
+        known: (&[Extent], &[Extent]),
     ) -> Result<Option<Distance>, DistanceError> {
         let j = a.len();
         if b.len() != j || weights.len() != j || grounds.len() != j {
@@ -523,10 +522,7 @@ impl JointSum {
                     // Computed in full: exact, even if above the bound.
                     return Ok(Some(Distance::Exact(self.exact)));
                 }
-                let (ea, eb) = match known {
-                    Some((ea, eb)) => (ea.get(k), eb.get(k)),
-                    None => (None, None),
-                };
+                let (ea, eb) = (known.0.get(k), known.1.get(k));
                 let started = solver
                     .start_known(a[k], ea, b[k], eb, &grounds[k])
                     .map_err(|error| DistanceError::Emd { joint: k, error })?;
@@ -662,7 +658,7 @@ mod tests {
             let want = motion_distance(&mut s, &a, &b, &w, &g, bound).unwrap();
             let got = motion_distance_known(&mut s, &a, &ea, &b, &eb, &w, &g, bound).unwrap();
             assert_eq!(got, want);
-            // Extents of the wrong count are ignored; swapped ones do not fit and are redone.
+            // Too few extents leave the rest computed; swapped ones do not fit and are redone.
             let got = motion_distance_known(&mut s, &a, &ea[..1], &b, &ea, &w, &g, bound).unwrap();
             assert_eq!(got, want);
         }

@@ -27,7 +27,8 @@
 //!   as fast at n = 32 in `bench emd`);
 //! - pricing is by blocks of rows (about 8 sqrt(n m) cells, round-robin): the most negative
 //!   reduced cost `c_ij - u_i - v_j` of the block enters, the row minima computed in four lanes
-//!   over rows padded to a multiple of four (padding costs +inf);
+//!   over rows padded to a multiple of four (padding costs +inf) where the target has vectors,
+//!   one lane without padding on a scalar FPU;
 //! - the basis is a spanning tree stored as parent pointers and child lists; each pivot walks the
 //!   cycle of the entering cell, re-hangs the cut subtree, and refreshes the potentials of that
 //!   subtree from its parents (in f32, as the costs are: a single-precision FPU such as the
@@ -799,9 +800,10 @@ impl<const N: usize> EmdSolver<N> {
     }
 
     /// Block pricing: scan rows round-robin from where the last scan stopped, over `width`
-    /// columns (m rounded up to a multiple of 8 where the capacity allows; padding costs +inf),
-    /// and return the most negative reduced cost below `-tol` once a block of `block` rows has
-    /// been scanned and one was found. `None` after a full round without one: optimal.
+    /// columns (m rounded up to a multiple of [`LANES`] where the capacity allows; padding costs
+    /// +inf; work is counted over the `m` real ones), and return the most negative reduced cost
+    /// below `-tol` once a block of `block` rows has been scanned and one was found. `None`
+    /// after a full round without one: optimal.
     fn price(
         &mut self,
         n: usize,
@@ -1111,23 +1113,17 @@ fn block_rows(n: usize, m: usize) -> usize {
 /// in the same runs). One (no padding) on a scalar FPU such as the Cortex-M4F's, where padding
 /// cells cost as much as real ones. The result is the same bits either way: a padding cell is
 /// +inf and never prices, and minima and first-minimum columns do not depend on the lanes.
-#[cfg(any(
+const LANES: usize = if cfg!(any(
     target_arch = "x86",
     target_arch = "x86_64",
     target_arch = "aarch64",
     target_feature = "simd128",
     target_feature = "neon"
-))]
-const LANES: usize = 4;
-/// See the vector targets' `LANES`.
-#[cfg(not(any(
-    target_arch = "x86",
-    target_arch = "x86_64",
-    target_arch = "aarch64",
-    target_feature = "simd128",
-    target_feature = "neon"
-)))]
-const LANES: usize = 1;
+)) {
+    4
+} else {
+    1
+};
 
 /// `min_j (row_j - v_j)`, in [`LANES`] independent lanes so it compiles to vector minimums.
 #[inline]

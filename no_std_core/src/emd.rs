@@ -429,7 +429,11 @@ impl<const N: usize> EmdSolver<N> {
             self.bx[2][j] = 0.0;
             self.bx[3][j] = f32::INFINITY;
         }
-        self.fill_costs(a, width, g);
+        // Angle differences wrap only when some channel of the two sets spans half a turn: below
+        // that every difference is already in (-180, 180), where the wrap is the identity, bit
+        // for bit (a margin of one degree keeps clear of the rounding at 180).
+        let wrap = g.kind == JointKind::Angle && (0..3).any(|c| both.hi[c] - both.lo[c] >= 179.0);
+        self.fill_costs(a, width, wrap, g.lambda);
         // Work: the cost matrix, the starting basis, the tree's indexing.
         let time_counts = ea.sorted && eb.sorted && time_span >= TIME_SHARE * both.space();
         let basis = if northwest.unwrap_or(time_counts) {
@@ -498,15 +502,15 @@ impl<const N: usize> EmdSolver<N> {
         self.work
     }
 
-    /// Fill the cost matrix over `width` columns (padding columns come out +inf).
-    fn fill_costs(&mut self, a: &[Feature], width: usize, g: &Ground) {
-        let angle = g.kind == JointKind::Angle;
+    /// Fill the cost matrix over `width` columns (padding columns come out +inf), with the
+    /// channel differences wrapped modulo 360 when `wrap`.
+    fn fill_costs(&mut self, a: &[Feature], width: usize, wrap: bool, lambda: f32) {
         let [bx, by, bz, bt] = &self.bx;
         let (bx, by, bz, bt) = (&bx[..width], &by[..width], &bz[..width], &bt[..width]);
         for (row, f) in self.cost.iter_mut().zip(a) {
-            let (ax, ay, az, at) = (f.p[0], f.p[1], f.p[2], f.t * g.lambda);
+            let (ax, ay, az, at) = (f.p[0], f.p[1], f.p[2], f.t * lambda);
             let row = &mut row[..width];
-            if angle {
+            if wrap {
                 for j in 0..width {
                     let dx = wrap_abs_fast(ax - bx[j]);
                     let dy = wrap_abs_fast(ay - by[j]);
@@ -817,17 +821,23 @@ impl<const N: usize> EmdSolver<N> {
         let v = &self.v[..width];
         let mut i = self.next_row;
         let mut scanned_rows = 0;
-        for scanned in 1..=n {
-            let r = row_min_reduced(&self.cost[i][..width], v) - self.u[i];
-            if r < best {
-                best = r;
-                best_row = Some(i);
+        // Rows from `next_row` to the end, then from 0: no wrap test per row.
+        'scan: for range in [self.next_row..n, 0..self.next_row] {
+            for row in range {
+                let r = row_min_reduced(&self.cost[row][..width], v) - self.u[row];
+                if r < best {
+                    best = r;
+                    best_row = Some(row);
+                }
+                scanned_rows += 1;
+                i = row + 1;
+                if best_row.is_some() && scanned_rows >= block {
+                    break 'scan;
+                }
             }
-            i = if i + 1 == n { 0 } else { i + 1 };
-            scanned_rows = scanned;
-            if best_row.is_some() && scanned >= block {
-                break;
-            }
+        }
+        if i == n {
+            i = 0;
         }
         self.next_row = i;
         self.work = self.work.saturating_add((scanned_rows * m) as u32);

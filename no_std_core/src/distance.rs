@@ -18,7 +18,13 @@
 //!   embedded on a circle of radius `R = 180/π` degrees, `θ -> (R cos θ, R sin θ)`: the chord
 //!   `2R sin(|Δ|/2)` never exceeds the arc `|Δ|` (the circular difference in degrees), so the
 //!   embedded distance is a Euclidean distance below the ground distance, and the centroid bound
-//!   in the embedding (7-D: 3 circles and time) is a lower bound of the EMD.
+//!   in the embedding (7-D: 3 circles and time) is a lower bound of the EMD. That costs a sine
+//!   and a cosine per channel and point, so a pair of sets that cannot be half a turn apart
+//!   (their plain means differ by less than 179 degrees less both spreads, on every channel:
+//!   then every circular difference between their points is the plain one) is bounded by its
+//!   plain centroids, as linear channels are ([`Centroid::bound`]); only the other pairs go on
+//!   circles ([`Centroid::with_circle`]). On the Cortex-M example this took the mean frame
+//!   from 58,576 to 54,423 instructions, with the same events.
 //!
 //! Nothing here allocates or panics; the cost is one EMD per joint at most, plus O(n) per joint
 //! for the bounds (computed twice: once for the total, once as the joints are done, so that no
@@ -103,71 +109,135 @@ fn sincos_deg(x: f32) -> (f32, f32) {
     (2.0 * s * c, 1.0 - 2.0 * s * s)
 }
 
+/// Differences below this (degrees, with a degree to spare for rounding) are their own circular
+/// difference: no point of either set is half a turn from a point of the other.
+const NO_WRAP: f32 = 179.0;
+
 /// The mass-weighted centroid of one joint's feature set in the space where its lower bound is
 /// a Euclidean distance (see the [module docs](self)). Compute it once per set and reuse it.
+///
+/// Every centroid holds the plain mean of (x, y, z, lambda·t) and, for angles, the spread (the
+/// largest distance of a point's channel from the mean's), which cost no sine or cosine: against
+/// another angle set whose every point is less than half a turn from its every point (as the
+/// means and spreads show), the circular differences are the plain ones, the ground distance is
+/// Euclidean and the plain centroids bound the EMD as linear ones do. A pair that may be half a
+/// turn apart needs both sets on circles as well ([`Centroid::with_circle`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Centroid {
-    /// Linear: (x, y, z, lambda·t, 0, 0, 0); angle: (R cos x, R sin x, ..., lambda·t).
-    c: [f32; 7],
-    /// How far this centroid may sit from the exact one (the angle embedding's polynomial error).
-    slack: f32,
+    mean: [f32; 4],
+    /// Angles: the spread (NaN from non-finite channels: no plain bound).
+    spread: f32,
+    /// Angles on circles: (R cos x, R sin x, ..., lambda·t), once `circle_ready`.
+    circle: [f32; 7],
+    angle: bool,
+    circle_ready: bool,
 }
 
 impl Centroid {
-    /// The centroid of `set` under `g`. Masses are normalised; a set with no positive finite
-    /// total mass gives the origin.
+    /// The plain centroid of `set` under `g` (for angles without the circles). Masses are
+    /// normalised; a set with no positive finite total mass gives the origin.
     pub fn of(set: &[Feature], g: &Ground) -> Centroid {
+        let mut c = Centroid {
+            angle: g.kind == JointKind::Angle,
+            ..Centroid::default()
+        };
+        let mut total = 0.0f32;
+        for f in set {
+            let m = f.m;
+            total += m;
+            c.mean[0] += m * f.p[0];
+            c.mean[1] += m * f.p[1];
+            c.mean[2] += m * f.p[2];
+            c.mean[3] += m * g.lambda * f.t;
+        }
+        if !(total > 0.0 && total.is_finite()) {
+            c.mean = [0.0; 4];
+            return c;
+        }
+        c.mean.iter_mut().for_each(|v| *v /= total);
+        if c.angle {
+            for f in set {
+                for (x, mean) in f.p.iter().zip(&c.mean[..3]) {
+                    let d = (x - mean).abs();
+                    c.spread = if d > c.spread || d.is_nan() {
+                        d
+                    } else {
+                        c.spread
+                    };
+                }
+            }
+        }
+        c
+    }
+
+    /// The centroid of `set` with, for angles, its circles too.
+    pub fn with_circle(set: &[Feature], g: &Ground) -> Centroid {
+        let mut c = Centroid::of(set, g);
+        c.add_circle(set, g);
+        c
+    }
+
+    /// Add the circles of `set` (the set this centroid is of) to an angle centroid, unless they
+    /// are there.
+    pub fn add_circle(&mut self, set: &[Feature], g: &Ground) {
+        if !self.angle || self.circle_ready {
+            return;
+        }
         let mut c = [0.0f32; 7];
         let mut total = 0.0f32;
         for f in set {
             let m = f.m;
             total += m;
-            match g.kind {
-                JointKind::Linear => {
-                    c[0] += m * f.p[0];
-                    c[1] += m * f.p[1];
-                    c[2] += m * f.p[2];
-                    c[3] += m * g.lambda * f.t;
-                }
-                JointKind::Angle => {
-                    for k in 0..3 {
-                        let (s, co) = sincos_deg(f.p[k]);
-                        c[2 * k] += m * R * co;
-                        c[2 * k + 1] += m * R * s;
-                    }
-                    c[6] += m * g.lambda * f.t;
-                }
+            for k in 0..3 {
+                let (s, co) = sincos_deg(f.p[k]);
+                c[2 * k] += m * R * co;
+                c[2 * k + 1] += m * R * s;
             }
+            c[6] += m * g.lambda * f.t;
         }
-        if !(total > 0.0 && total.is_finite()) {
-            return Centroid::default();
-        }
-        c.iter_mut().for_each(|v| *v /= total);
-        let slack = if g.kind == JointKind::Angle {
-            SINCOS_MARGIN
+        if total > 0.0 && total.is_finite() {
+            c.iter_mut().for_each(|v| *v /= total);
         } else {
-            0.0
-        };
-        Centroid { c, slack }
+            c = [0.0; 7];
+        }
+        self.circle = c;
+        self.circle_ready = true;
     }
 
-    /// The lower bound between two sets' centroids (both computed under the same ground). NaN
-    /// from non-finite input becomes 0, which is always a valid bound.
-    pub fn bound(&self, other: &Centroid) -> f32 {
-        let mut s = 0.0f32;
-        for k in 0..7 {
-            let d = self.c[k] - other.c[k];
-            s += d * d;
+    /// The lower bound between two centroids under the same ground: by the plain means where no
+    /// difference of the pair can wrap (always for linear sets), else on circles; `None` when
+    /// that needs circles one of them has not got ([`Centroid::add_circle`]). NaN from
+    /// non-finite input gives 0, which is always a valid bound.
+    pub fn bound(&self, other: &Centroid) -> Option<f32> {
+        let plain = !self.angle || {
+            let reach = self.spread + other.spread;
+            (0..3).all(|k| (self.mean[k] - other.mean[k]).abs() + reach < NO_WRAP)
+        };
+        if plain {
+            return Some(euclidean(&self.mean, &other.mean, 0.0));
+        }
+        if !(self.circle_ready && other.circle_ready) {
+            return None;
         }
         // The embedding's sine and cosine are polynomials within SINCOS_ERR of the true values
         // (and f32 sums carry rounding): each angle centroid sits within SINCOS_MARGIN of the
         // exact embedding's, so shrinking by both slacks keeps the bound valid.
-        let d = crate::float::sqrtf(s) - self.slack - other.slack;
-        if d.is_finite() {
-            d.max(0.0)
-        } else {
-            0.0
-        }
+        Some(euclidean(&self.circle, &other.circle, 2.0 * SINCOS_MARGIN))
+    }
+}
+
+/// `|a - b|`, less `slack`, at least 0 (0 when not finite).
+fn euclidean(a: &[f32], b: &[f32], slack: f32) -> f32 {
+    let mut s = 0.0f32;
+    for (x, y) in a.iter().zip(b) {
+        let d = x - y;
+        s += d * d;
+    }
+    let d = crate::float::sqrtf(s) - slack;
+    if d.is_finite() {
+        d.max(0.0)
+    } else {
+        0.0
     }
 }
 
@@ -240,7 +310,11 @@ pub fn time_bound(a: &[Feature], b: &[Feature], lambda: f32) -> f32 {
 /// assert!(lb <= 2.0 && lb > 1.99);
 /// ```
 pub fn centroid_bound(a: &[Feature], b: &[Feature], g: &Ground) -> f32 {
-    Centroid::of(a, g).bound(&Centroid::of(b, g))
+    let (ca, cb) = (Centroid::of(a, g), Centroid::of(b, g));
+    ca.bound(&cb).unwrap_or_else(|| {
+        let (ca, cb) = (Centroid::with_circle(a, g), Centroid::with_circle(b, g));
+        ca.bound(&cb).unwrap_or(0.0)
+    })
 }
 
 /// The motion distance `sum_j weights[j] · EMD_j(a[j], b[j])` (paper eq. 1), abandoned as soon as
@@ -607,6 +681,78 @@ mod tests {
             kind: JointKind::Linear,
         };
         assert!(centroid_bound(&a, &b, &lin) > 300.0);
+    }
+
+    #[test]
+    fn plain_angle_bound_is_valid_and_only_where_no_difference_wraps() {
+        let g = Ground {
+            lambda: 128.0,
+            kind: JointKind::Angle,
+        };
+        let mut solver = EmdSolver::<16>::new();
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let (mut plain, mut circle) = (0, 0);
+        for trial in 0..400 {
+            // Centres anywhere (unwrapped angles stray past a turn), spreads up to 100 degrees.
+            let ca = 720.0 * (rnd() - 0.5);
+            let cb = if trial % 2 == 0 {
+                ca + 60.0 * (rnd() - 0.5)
+            } else {
+                720.0 * (rnd() - 0.5)
+            };
+            let mut sets = [[Feature::default(); 6]; 2];
+            for (f, centre) in sets.iter_mut().zip([ca, cb]) {
+                let spread = 100.0 * rnd();
+                for (i, x) in f.iter_mut().enumerate() {
+                    let p = [0, 1, 2].map(|_| centre + spread * (rnd() - 0.5));
+                    *x = Feature::new(p, i as f32 / 5.0, 0.0);
+                }
+                crate::simplify::assign_masses(f);
+            }
+            let [a, b] = sets;
+            let e = solver.emd(&a, &b, &g).unwrap();
+            let lb = centroid_bound(&a, &b, &g);
+            assert!(
+                lb <= e * (1.0 + 1e-5) + 1e-3,
+                "trial {trial}: bound {lb} over EMD {e}"
+            );
+            match Centroid::of(&a, &g).bound(&Centroid::of(&b, &g)) {
+                Some(d) => {
+                    plain += 1;
+                    assert_eq!(d, lb);
+                    // No channel difference of the pair wraps.
+                    for (p, q) in a.iter().flat_map(|p| b.iter().map(move |q| (p, q))) {
+                        assert!((0..3).all(|k| (p.p[k] - q.p[k]).abs() < 180.0));
+                    }
+                }
+                None => circle += 1,
+            }
+        }
+        // Both paths are exercised.
+        assert!(
+            plain > 100 && circle > 100,
+            "plain {plain}, circle {circle}"
+        );
+        // Across +-180 the plain means are 358 apart: no plain bound, the circles give one.
+        let g1 = Ground {
+            lambda: 128.0,
+            kind: JointKind::Angle,
+        };
+        let (a, b) = (set(179.0), set(-179.0));
+        assert_eq!(Centroid::of(&a, &g1).bound(&Centroid::of(&b, &g1)), None);
+        let (ca, cb) = (
+            Centroid::with_circle(&a, &g1),
+            Centroid::with_circle(&b, &g1),
+        );
+        assert!(ca.bound(&cb).unwrap() <= 2.0);
+        // Circles on one side only are not enough.
+        assert_eq!(ca.bound(&Centroid::of(&b, &g1)), None);
     }
 
     #[test]

@@ -374,6 +374,7 @@ pub struct Matcher<
     /// its per-joint centroids (computed once a template passes the motion gate), so templates
     /// sharing a window length share its features.
     win_at: Option<(u64, u64)>,
+    /// (plain: a joint's circles are added when a template's bound needs them).
     win_centroids: [Centroid; J],
     /// The motion of the window in `win`, and of each template ([`motion`]).
     win_motion: f32,
@@ -534,7 +535,7 @@ impl<
             }
             decode(templates, k, &mut tpl[..joints], &mut tpl_len[..joints])?;
             for j in 0..joints {
-                tpl_centroids[k][j] = Centroid::of(&tpl[j][..tpl_len[j]], &grounds[j]);
+                tpl_centroids[k][j] = Centroid::with_circle(&tpl[j][..tpl_len[j]], &grounds[j]);
             }
             tpl_motion[k] = motion(&tpl[..joints], &tpl_len[..joints], &weights[..joints]);
         }
@@ -919,7 +920,17 @@ impl<
                 let mut lower = [0.0f32; J];
                 let mut lb = 0.0f32;
                 for (j, l) in lower[..n].iter_mut().enumerate() {
-                    *l = self.win_centroids[j].bound(&self.tpl_centroids[k][j]);
+                    let tc = &self.tpl_centroids[k][j];
+                    *l = match self.win_centroids[j].bound(tc) {
+                        Some(d) => d,
+                        // A pair that may be half a turn apart: the window on circles too.
+                        None => {
+                            let set = &self.win[j][..self.win_len[j]];
+                            self.win_centroids[j].add_circle(set, &self.grounds[j]);
+                            left = left.saturating_sub(CENTROID_WORK * set.len() as u32);
+                            self.win_centroids[j].bound(tc).unwrap_or(0.0)
+                        }
+                    };
                     lb += self.weights[j] * *l;
                 }
                 if lb > bound {
@@ -1290,10 +1301,15 @@ mod tests {
 
     /// Events (label, window end frame, ratio) of a stream through a matcher of `cfg`.
     fn events_of(t: &Owned, cfg: MatcherConfig) -> Vec<(String, u64, f32)> {
+        events_in(t, cfg, &stream())
+    }
+
+    /// Events (label, window end frame, ratio) of `frames` through a matcher of `cfg`.
+    fn events_in(t: &Owned, cfg: MatcherConfig, frames: &[[Sample; 2]]) -> Vec<(String, u64, f32)> {
         let mut m = Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(t, cfg).unwrap();
         let mut out = Vec::new();
         let frame_of = |e: &Event<'_>| (e.window_end.micros() / 10_000) as u64;
-        for (i, f) in stream().iter().enumerate() {
+        for (i, f) in frames.iter().enumerate() {
             for e in m.feed(Instant::from_millis(i as i64 * 10), f).unwrap() {
                 assert!(e.window_start <= e.window_end && e.window_end <= e.decided_at);
                 out.push((e.label.to_string(), frame_of(&e), e.ratio));
@@ -1402,6 +1418,25 @@ mod tests {
         // window may end a few frames early.
         assert!((129..=145).contains(&ev[0].0), "{ev:?}");
         assert!((289..=305).contains(&ev[1].0), "{ev:?}");
+    }
+
+    #[test]
+    fn a_turn_away_the_same_gestures_fire() {
+        // The angle joint a full turn up: every window's plain centroid is 360 degrees from the
+        // template's, so the bounds go through the circles, and the distances are the same.
+        let t = templates();
+        let turned: Vec<[Sample; 2]> = stream()
+            .iter()
+            .map(|f| [[f[0][0] + 360.0, f[0][1] - 360.0, f[0][2]], f[1]])
+            .collect();
+        let cfg = MatcherConfig::default();
+        let (plain, away) = (events_of(&t, cfg), events_in(&t, cfg, &turned));
+        assert_eq!(plain.len(), 2, "{plain:?}");
+        assert_eq!(plain.len(), away.len(), "{plain:?} {away:?}");
+        for (a, b) in plain.iter().zip(&away) {
+            assert_eq!((&a.0, a.1), (&b.0, b.1), "{plain:?} {away:?}");
+            assert!((a.2 - b.2).abs() < 1e-3, "{plain:?} {away:?}");
+        }
     }
 
     #[test]

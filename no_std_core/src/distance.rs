@@ -30,7 +30,7 @@
 //! for the bounds (computed twice: once for the total, once as the joints are done, so that no
 //! per-joint storage is needed).
 
-use crate::emd::{EmdSolver, Extent, Ground};
+use crate::emd::{EmdSolver, Extent, Ground, NO_WRAP};
 use crate::error::DistanceError;
 use crate::motion::{Feature, JointKind};
 
@@ -108,10 +108,6 @@ fn sincos_deg(x: f32) -> (f32, f32) {
                 + h2 * (-1.0 / 720.0 + h2 * (1.0 / 40_320.0 - h2 * (1.0 / 3_628_800.0)))));
     (2.0 * s * c, 1.0 - 2.0 * s * s)
 }
-
-/// Differences below this (degrees, with a degree to spare for rounding) are their own circular
-/// difference: no point of either set is half a turn from a point of the other.
-const NO_WRAP: f32 = 179.0;
 
 /// The mass-weighted centroid of one joint's feature set in the space where its lower bound is
 /// a Euclidean distance (see the [module docs](self)). Compute it once per set and reuse it.

@@ -100,6 +100,12 @@ pub fn ground_distance(a: &Feature, b: &Feature, g: &Ground) -> f32 {
     crate::float::sqrtf(dx * dx + dy * dy + dz * dz + dt * dt)
 }
 
+/// Angle differences (degrees) below this in magnitude are their own circular difference, with a
+/// degree to spare for rounding: sets that span less on every channel need no wrap in their costs,
+/// and the centroid bounds use plain means for pairs that stay within it
+/// ([`crate::distance::Centroid`]).
+pub(crate) const NO_WRAP: f32 = 179.0;
+
 /// Differences below this wrap exactly in [`wrap_abs_fast`].
 const WRAP_EXACT: f32 = 1.0e9;
 
@@ -431,8 +437,8 @@ impl<const N: usize> EmdSolver<N> {
         }
         // Angle differences wrap only when some channel of the two sets spans half a turn: below
         // that every difference is already in (-180, 180), where the wrap is the identity, bit
-        // for bit (a margin of one degree keeps clear of the rounding at 180).
-        let wrap = g.kind == JointKind::Angle && (0..3).any(|c| both.hi[c] - both.lo[c] >= 179.0);
+        // for bit.
+        let wrap = g.kind == JointKind::Angle && (0..3).any(|c| both.hi[c] - both.lo[c] >= NO_WRAP);
         self.fill_costs(a, width, wrap, g.lambda);
         // Work: the cost matrix, the starting basis, the tree's indexing.
         let time_counts = ea.sorted && eb.sorted && time_span >= TIME_SHARE * both.space();
@@ -821,7 +827,7 @@ impl<const N: usize> EmdSolver<N> {
         let v = &self.v[..width];
         let mut i = self.next_row;
         let mut scanned_rows = 0;
-        // Rows from `next_row` to the end, then from 0: no wrap test per row.
+        // Rows from `next_row` to the end, then from 0: no wrap-around test of the row index.
         'scan: for range in [self.next_row..n, 0..self.next_row] {
             for row in range {
                 let r = row_min_reduced(&self.cost[row][..width], v) - self.u[row];
@@ -970,9 +976,9 @@ impl<const N: usize> EmdSolver<N> {
 /// nothing panics.)
 ///
 /// The northwest-corner start suits a problem whose sets are both in time order and whose time
-/// term weighs at least [`TIME_SHARE`] of the largest channel span (lambda times the sets' joint
-/// time span against it): the optimal flow is then close to the monotone one in time (the soft
-/// Sakoe-Chiba band of DESIGN.md), which the northwest corner is.
+/// term weighs at least `TIME_SHARE` (0.25) of the largest channel span (lambda times the sets'
+/// joint time span against it): the optimal flow is then close to the monotone one in time (the
+/// soft Sakoe-Chiba band of DESIGN.md), which the northwest corner is.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Extent {
     len: usize,

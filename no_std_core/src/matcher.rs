@@ -374,7 +374,8 @@ pub struct Matcher<
     /// its per-joint centroids (computed once a template passes the motion gate), so templates
     /// sharing a window length share its features.
     win_at: Option<(u64, u64)>,
-    /// (plain: a joint's circles are added when a template's bound needs them).
+    /// The window's centroids, plain; a joint's circles are added when a template's bound needs
+    /// them ([`Centroid::bound`], [`Centroid::add_circle`]).
     win_centroids: [Centroid; J],
     /// The motion of the window in `win`, and of each template ([`motion`]).
     win_motion: f32,

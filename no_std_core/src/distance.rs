@@ -24,7 +24,7 @@
 //!   then every circular difference between their points is the plain one) is bounded by its
 //!   plain centroids, as linear channels are ([`Centroid::bound`]); only the other pairs go on
 //!   circles ([`Centroid::with_circle`]). On the Cortex-M example this took the mean frame
-//!   from 58,576 to 54,423 instructions, with the same events.
+//!   from 58,576 to 54,627 instructions, with the same events.
 //!
 //! Nothing here allocates or panics; the cost is one EMD per joint at most, plus O(n) per joint
 //! for the bounds (computed twice: once for the total, once as the joints are done, so that no

@@ -29,11 +29,16 @@
 //!   reduced cost `c_ij - u_i - v_j` of the block enters, the row minima computed in four lanes
 //!   over rows padded to a multiple of four (padding costs +inf) where the target has vectors,
 //!   one lane without padding on a scalar FPU;
-//! - the basis is a spanning tree stored as parent pointers and child lists; each pivot walks the
-//!   cycle of the entering cell, re-hangs the cut subtree, and refreshes the potentials of that
-//!   subtree from its parents (in f32, as the costs are: a single-precision FPU such as the
-//!   Cortex-M4F's has no f64, and the pricing tolerance covers the rounding of a chain of up to
-//!   n + m costs);
+//! - the basis is a spanning tree stored as parent pointers, with each node's subtree as a 64-bit
+//!   set while the problem has at most 64 points in all; each pivot climbs the cycle of the
+//!   entering cell to its apex (the first node above the row whose set holds the column),
+//!   re-hangs the cut subtree, and shifts the potentials of that subtree by the entering reduced
+//!   cost, a bit scan with no tree walk (whose unpredictable branches had been a third of the
+//!   solver's time: `eval`'s EMD all pairs on the CMU benchmark 0.41 s before, 0.33 s after);
+//!   every n + m pivots, and at every pivot of a larger problem, the potentials are recomputed
+//!   fresh from the costs. Potentials are f32, as the costs are (a single-precision FPU such as
+//!   the Cortex-M4F's has no f64), and the pricing tolerance covers the rounding of a chain of up
+//!   to n + m costs;
 //! - **no cycling**: supplies are perturbed as in Orden's method (`a_i + ε`, last demand
 //!   `b_m + n ε`), carried exactly as an integer count of ε beside each flow; every basic flow of
 //!   the perturbed problem is positive, so every pivot strictly decreases the perturbed cost and
@@ -55,8 +60,8 @@
 //!
 //! # Memory, cost, panics
 //!
-//! [`EmdSolver<N>`] holds an N × N cost matrix and O(N) tree arrays: `4 N² + 128 N` bytes or so
-//! (8,336 bytes at N = 32, 24,848 at 64, 82,448 at 128); no allocation, and the work of a call depends on n and m,
+//! [`EmdSolver<N>`] holds an N × N cost matrix and O(N) tree arrays: `4 N² + 118 N` bytes or so
+//! (7,880 bytes at N = 32, 23,880 at 64, 80,456 at 128, on a 64-bit host); no allocation, and the work of a call depends on n and m,
 //! not on N. A pivot costs O(block + n + m); the number of pivots (about 2.4 n at n = m = 32 on
 //! random problems) and the time per call are measured by `morphmatch bench emd`. Nothing
 //! panics: every input is validated, and a tree walk that meets an inconsistency returns
@@ -159,6 +164,25 @@ impl Q {
 
 const NONE: u16 = u16::MAX;
 
+/// The leaving arc of a pivot so far: the smallest flow among the decreasing arcs seen.
+struct Leaving {
+    theta: Q,
+    node: usize,
+    row_side: bool,
+}
+
+impl Leaving {
+    /// Keep the arc at `node` (of flow `f`) if its flow is smaller.
+    #[inline(always)]
+    fn consider(&mut self, f: Q, node: usize, row_side: bool) {
+        if f.lt(self.theta) {
+            self.theta = f;
+            self.node = node;
+            self.row_side = row_side;
+        }
+    }
+}
+
 /// Per-node arrays of the basis tree over n row nodes and m column nodes. Node ids: row `i` is
 /// `i`, column `j` is `N + j`.
 #[derive(Debug, Clone, Copy)]
@@ -188,6 +212,8 @@ struct Run {
     tol: f32,
     cap: usize,
     block: usize,
+    /// More than 64 nodes: no subtree bit sets (see [`EmdSolver::pivot`]).
+    wide: bool,
 }
 
 /// Statistics of the last solve, for benchmarks and tests.
@@ -224,18 +250,22 @@ pub struct EmdSolver<const N: usize> {
     v: [f32; N],
     parent: Nodes<u16, N>,
     flow: Nodes<Q, N>,
-    depth: Nodes<u16, N>,
-    /// Child lists of the tree: first child and doubly linked siblings.
-    first_child: Nodes<u16, N>,
-    next_sib: Nodes<u16, N>,
-    prev_sib: Nodes<u16, N>,
-    /// The BFS queue that hangs the starting basis.
+    /// Each node's subtree as a bit set (row `i` at bit `i`, column `j` at bit `n + j`), kept
+    /// while the problem has at most 64 nodes (a narrow one: see [`EmdSolver::pivot`]).
+    desc: Nodes<u64, N>,
+    /// Scratch per node: the first cell of a row and the cell list of a column while the
+    /// row-minimum basis is hung, done marks of fresh potentials, the apex walk of a wide problem.
+    mark: Nodes<u16, N>,
+    /// The nodes in an order where each parent comes before its children (the starting basis's
+    /// creation or BFS order), or the stack of a fresh-potential walk.
     queue: Nodes<u16, N>,
-    /// The starting basis as a list of cells, and its adjacency lists.
+    /// The row-minimum basis as a list of cells, and each cell's next cell of the same column.
     cell_row: Nodes<u16, N>,
     cell_col: Nodes<u16, N>,
     cell_flow: Nodes<Q, N>,
-    adj: [Nodes<u16, N>; 2],
+    next_cell: Nodes<u16, N>,
+    /// Pivots since the potentials were last computed fresh from the costs.
+    stale: usize,
     /// Where block pricing resumes.
     next_row: usize,
     /// The solve under way between [`EmdSolver::start`] and the [`EmdSolver::resume`] that
@@ -261,6 +291,10 @@ impl<const N: usize> EmdSolver<N> {
     );
 
     /// A solver with room for `N` points per side.
+    ///
+    /// Not inlined: built inline inside a larger value (the matcher), it was first assembled on
+    /// the stack and copied (the Cortex-M example's stack high-water rose by the solver's size).
+    #[inline(never)]
     pub const fn new() -> Self {
         #[allow(clippy::let_unit_value)]
         let () = Self::VALID;
@@ -273,15 +307,14 @@ impl<const N: usize> EmdSolver<N> {
             v: [0.0; N],
             parent: Nodes::new(NONE),
             flow: Nodes::new(Q::ZERO),
-            depth: Nodes::new(0),
-            first_child: Nodes::new(NONE),
-            next_sib: Nodes::new(NONE),
-            prev_sib: Nodes::new(NONE),
+            desc: Nodes::new(0),
+            mark: Nodes::new(0),
             queue: Nodes::new(0),
             cell_row: Nodes::new(0),
             cell_col: Nodes::new(0),
             cell_flow: Nodes::new(Q::ZERO),
-            adj: [Nodes::new(0); 2],
+            next_cell: Nodes::new(0),
+            stale: 0,
             next_row: 0,
             run: None,
             work: 0,
@@ -447,9 +480,16 @@ impl<const N: usize> EmdSolver<N> {
             n + m
         } else {
             self.initial_basis(n, m);
-            self.index_tree(n, m);
+            self.potentials_in_order(n, m);
             (n + m) * m + n * m
         };
+        // Subtree bit sets fit one word up to 64 nodes (always at a capacity of 32 or less, so
+        // the firmware's solver has no wide path).
+        let wide = 2 * N > 64 && n + m > 64;
+        if !wide {
+            self.subtree_sets(n, m);
+        }
+        self.stale = 0;
         // A potential is a chain of at most n + m cost differences from the root, each rounded
         // in f32, so a reduced cost `c - u - v` carries up to about 2 (n + m) ulp of the largest
         // cost; below twice that margin it is noise. The final cost is then within `tol` (times
@@ -466,6 +506,7 @@ impl<const N: usize> EmdSolver<N> {
             tol,
             cap: 64 * (n + m) + 256,
             block: block_rows(n, m),
+            wide,
         });
         Ok(None)
     }
@@ -490,7 +531,7 @@ impl<const N: usize> EmdSolver<N> {
                 self.run = None;
                 return Err(EmdError::IterationLimit { pivots: r.cap });
             }
-            if let Err(e) = self.pivot(i, j) {
+            if let Err(e) = self.pivot(&r, i, j) {
                 self.run = None;
                 return Err(e);
             }
@@ -590,21 +631,17 @@ impl<const N: usize> EmdSolver<N> {
     /// their given order (by time, for features), each cell shipping what the smaller of its
     /// row's and column's remainders allows, then the next row or column. The cells form a
     /// staircase path from (0, 0) to (n - 1, m - 1) in which each cell brings one new node, so
-    /// the tree is hung and indexed (child lists, depths, potentials) as it is built: the new
-    /// node's parent is the cell's other end. O(n + m).
+    /// the tree is hung (parents, flows, potentials, the creation order in `queue`) as it is
+    /// built: the new node's parent is the cell's other end. O(n + m).
     fn northwest_basis(&mut self, n: usize, m: usize) {
         for j in 0..m {
             self.rem_d[j] = Q {
                 v: self.demand[j],
                 k: 0,
             };
-            self.first_child.set(N + j, NONE);
-        }
-        for i in 0..n {
-            self.first_child.set(i, NONE);
         }
         self.u[0] = 0.0;
-        self.depth.set(0, 0);
+        self.queue.set(0, 0);
         self.rem_d[m - 1].k = n as i32;
         self.parent.set(0, NONE);
         self.flow.set(0, Q::ZERO);
@@ -616,6 +653,7 @@ impl<const N: usize> EmdSolver<N> {
         // The node the current cell brings: column 0 first (row 0 is the root), then the row
         // or column the staircase steps to.
         let mut new = N;
+        let mut made = 1;
         loop {
             let last_row = i + 1 == n;
             let last_col = j + 1 == m;
@@ -626,8 +664,9 @@ impl<const N: usize> EmdSolver<N> {
             let other = if new < N { N + j } else { i };
             self.parent.set(new, other as u16);
             self.flow.set(new, x);
-            self.link(new, other);
             self.set_from_parent(new, other);
+            self.queue.set(made, new as u16);
+            made += 1;
             rem = rem.sub(x);
             self.rem_d[j] = self.rem_d[j].sub(x);
             if close_col {
@@ -648,56 +687,42 @@ impl<const N: usize> EmdSolver<N> {
     }
 
     /// Turn the `cells` basic cells in (`cell_row`, `cell_col`, `cell_flow`) into a spanning tree
-    /// rooted at row 0: parent pointers and per-node flows. A node no cell reaches (possible only
-    /// through rounding) is connected by a zero-flow cell, so the basis is always a spanning tree.
+    /// rooted at row 0 by a breadth-first walk: parent pointers, per-node flows, and the nodes in
+    /// walk order in `queue`. The row-minimum rule lists each row's cells together, so a row's
+    /// cells are a run from its first (in `mark`); a column's are linked through `next_cell` from
+    /// its head (in `mark`). A node no cell reaches (possible only through rounding) is connected
+    /// by a zero-flow cell, so the basis is always a spanning tree. O(n + m).
     fn hang_tree(&mut self, n: usize, m: usize, cells: usize) {
-        // Scratch borrowed from arrays `index_tree` rebuilds right after: degrees in `depth`,
-        // adjacency offsets in `first_child`, fill cursors in `next_sib`, seen marks in
-        // `prev_sib`. Only the n + m used entries are touched, so the cost does not grow with N.
         for id in (0..n).chain(N..N + m) {
-            self.depth.set(id, 0);
-            self.prev_sib.set(id, 0);
+            self.parent.set(id, NONE);
+            self.mark.set(id, NONE);
         }
-        for e in 0..cells {
+        for e in (0..cells).rev() {
             let (r, c) = (
                 self.cell_row.get(e) as usize,
                 N + self.cell_col.get(e) as usize,
             );
-            self.depth.set(r, self.depth.get(r) + 1);
-            self.depth.set(c, self.depth.get(c) + 1);
+            self.mark.set(r, e as u16);
+            self.next_cell.set(e, self.mark.get(c));
+            self.mark.set(c, e as u16);
         }
-        let mut acc = 0u16;
-        for id in (0..n).chain(N..N + m) {
-            self.first_child.set(id, acc);
-            self.next_sib.set(id, acc);
-            acc += self.depth.get(id);
-        }
-        // 2 (n + m - 1) entries: two arrays of 2N.
-        for e in 0..cells {
-            for id in [
-                self.cell_row.get(e) as usize,
-                N + self.cell_col.get(e) as usize,
-            ] {
-                let k = self.next_sib.get(id) as usize;
-                self.adj[k / (2 * N)].set(k % (2 * N), e as u16);
-                self.next_sib.set(id, k as u16 + 1);
-            }
-        }
-        self.prev_sib.set(0, 1);
-        self.parent.set(0, NONE);
-        self.flow.set(0, Q::ZERO);
+        // Row 0 is its own parent while the walk runs: a node is reached when it has a parent.
+        self.parent.set(0, 0);
         self.queue.set(0, 0);
         let (mut head, mut tail) = (0usize, 1usize);
         let mut unseen = (0..n).chain(N..N + m);
         while head < n + m {
             if head == tail {
-                // A disconnected remainder: hang its first node from the root's side.
+                // A disconnected remainder: hang its first node from row 0, or a row from row 0's
+                // first column (row 0 always has a cell).
                 let id = unseen
                     .by_ref()
-                    .find(|&id| self.prev_sib.get(id) == 0)
+                    .find(|&id| self.parent.get(id) == NONE)
                     .unwrap_or(0);
-                self.prev_sib.set(id, 1);
-                self.parent.set(id, if id < N { N as u16 } else { 0 });
+                let first = self.mark.get(0) as usize;
+                let root_col = N + self.cell_col.get(first.min(2 * N - 1)) as usize;
+                self.parent
+                    .set(id, if id < N { root_col as u16 } else { 0 });
                 self.flow.set(id, Q::ZERO);
                 self.queue.set(tail, id as u16);
                 tail += 1;
@@ -705,97 +730,102 @@ impl<const N: usize> EmdSolver<N> {
             }
             let x = self.queue.get(head) as usize;
             head += 1;
-            let lo = self.first_child.get(x) as usize;
-            for k in lo..lo + self.depth.get(x) as usize {
-                let e = self.adj[k / (2 * N)].get(k % (2 * N)) as usize;
+            let mut e = self.mark.get(x) as usize;
+            while e < cells {
                 let (r, c) = (
                     self.cell_row.get(e) as usize,
                     N + self.cell_col.get(e) as usize,
                 );
-                let y = if x == r { c } else { r };
-                if self.prev_sib.get(y) == 0 {
-                    self.prev_sib.set(y, 1);
+                if x < N && r != x {
+                    break;
+                }
+                let y = if x < N { c } else { r };
+                if self.parent.get(y) == NONE {
                     self.parent.set(y, x as u16);
                     self.flow.set(y, self.cell_flow.get(e));
                     self.queue.set(tail, y as u16);
                     tail += 1;
                 }
+                e = if x < N {
+                    e + 1
+                } else {
+                    self.next_cell.get(e) as usize
+                };
             }
         }
+        self.parent.set(0, NONE);
+        self.flow.set(0, Q::ZERO);
     }
 
-    /// Child lists from the parent pointers, then potentials and depths of the whole tree.
-    fn index_tree(&mut self, n: usize, m: usize) {
-        for id in (0..n).chain(N..N + m) {
-            self.first_child.set(id, NONE);
-        }
-        for id in (1..n).chain(N..N + m) {
-            let p = self.parent.get(id) as usize;
-            self.link(id, p);
-        }
+    /// The potentials of the whole tree from the costs, in `queue`'s order (parents first).
+    fn potentials_in_order(&mut self, n: usize, m: usize) {
         self.u[0] = 0.0;
-        self.depth.set(0, 0);
-        self.refresh_subtree(0);
-    }
-
-    /// Make `c` the first child of `p`.
-    #[inline]
-    fn link(&mut self, c: usize, p: usize) {
-        let head = self.first_child.get(p);
-        self.next_sib.set(c, head);
-        self.prev_sib.set(c, NONE);
-        if head != NONE {
-            self.prev_sib.set(head as usize, c as u16);
-        }
-        self.first_child.set(p, c as u16);
-    }
-
-    /// Take `c` out of its parent's child list.
-    #[inline]
-    fn unlink(&mut self, c: usize, p: usize) {
-        let (prev, next) = (self.prev_sib.get(c), self.next_sib.get(c));
-        if prev == NONE {
-            self.first_child.set(p, next);
-        } else {
-            self.next_sib.set(prev as usize, next);
-        }
-        if next != NONE {
-            self.prev_sib.set(next as usize, prev);
+        for k in 1..n + m {
+            let y = self.queue.get(k) as usize;
+            let x = self.parent.get(y) as usize;
+            self.set_from_parent(y, x);
         }
     }
 
-    /// Recompute depth and potential of every node below `root` from its parent's, so that
-    /// `u_i + v_j = c_ij` on every tree arc (`root`'s own values must be right). A stackless
-    /// preorder walk over the child lists; fresh from the costs, so rounding never accumulates
-    /// across pivots.
-    fn refresh_subtree(&mut self, root: usize) {
-        let mut x = root;
-        loop {
-            let c = self.first_child.get(x);
-            if c != NONE {
-                let y = c as usize;
-                self.set_from_parent(y, x);
-                x = y;
-                continue;
-            }
-            // Climb until a node with a next sibling, or back at the root.
-            loop {
-                if x == root {
-                    return;
+    /// The bit of node `id` in a subtree set: row `i` at `i`, column `j` at `n + j`.
+    #[inline(always)]
+    fn bit(id: usize, n: usize) -> u64 {
+        let at = if id < N { id } else { id - N + n };
+        1u64 << (at & 63)
+    }
+
+    /// Every node's subtree set from `queue`'s order: children are folded into their parents
+    /// from the back.
+    fn subtree_sets(&mut self, n: usize, m: usize) {
+        for k in 0..n + m {
+            let id = self.queue.get(k) as usize;
+            self.desc.set(id, Self::bit(id, n));
+        }
+        for k in (1..n + m).rev() {
+            let id = self.queue.get(k) as usize;
+            let p = self.parent.get(id) as usize;
+            self.desc.set(p, self.desc.get(p) | self.desc.get(id));
+        }
+    }
+
+    /// Recompute every potential from the costs along the tree, so that `u_i + v_j = c_ij` on
+    /// every tree arc with no rounding carried over from earlier pivots: each node not yet done
+    /// stacks its ancestors up to a done one (in `queue`), then sets them downwards. O(n + m).
+    ///
+    /// # Errors
+    /// [`EmdError::Numerical`] if the parent pointers are not a tree rooted at row 0.
+    fn fresh_potentials(&mut self, n: usize, m: usize) -> Result<(), EmdError> {
+        for id in (0..n).chain(N..N + m) {
+            self.mark.set(id, 0);
+        }
+        self.mark.set(0, 1);
+        self.u[0] = 0.0;
+        for id in (1..n).chain(N..N + m) {
+            let mut depth = 0;
+            let mut x = id;
+            while self.mark.get(x) == 0 {
+                if depth >= n + m {
+                    return Err(EmdError::Numerical);
                 }
-                let s = self.next_sib.get(x);
-                let p = self.parent.get(x) as usize;
-                if s != NONE {
-                    let y = s as usize;
-                    self.set_from_parent(y, p);
-                    x = y;
-                    break;
+                self.queue.set(depth, x as u16);
+                depth += 1;
+                x = self.parent.get(x) as usize;
+                if x >= 2 * N {
+                    return Err(EmdError::Numerical);
                 }
-                x = p;
+            }
+            while depth > 0 {
+                depth -= 1;
+                let y = self.queue.get(depth) as usize;
+                self.set_from_parent(y, self.parent.get(y) as usize);
+                self.mark.set(y, 1);
             }
         }
+        self.stale = 0;
+        Ok(())
     }
 
+    /// The potential of `y` from its parent `x` over their tree arc.
     #[inline(always)]
     fn set_from_parent(&mut self, y: usize, x: usize) {
         if x < N {
@@ -806,7 +836,40 @@ impl<const N: usize> EmdSolver<N> {
             let j = x - N;
             self.u[y] = self.cost[y][j] - self.v[j];
         }
-        self.depth.set(y, self.depth.get(x) + 1);
+    }
+
+    /// The apex of the cycle that cell (`ri`, `cj`) closes in a wide problem, the lowest common
+    /// ancestor of its ends: mark `ri`'s ancestors, then climb from `cj` to the first marked
+    /// one. O(n + m).
+    fn apex_by_marks(
+        &mut self,
+        ri: usize,
+        cj: usize,
+        n: usize,
+        m: usize,
+    ) -> Result<usize, EmdError> {
+        for id in (0..n).chain(N..N + m) {
+            self.mark.set(id, 0);
+        }
+        let mut x = ri;
+        for _ in 0..=n + m {
+            self.mark.set(x, 1);
+            x = self.parent.get(x) as usize;
+            if x >= 2 * N {
+                break;
+            }
+        }
+        let mut y = cj;
+        for _ in 0..=n + m {
+            if self.mark.get(y) == 1 {
+                return Ok(y);
+            }
+            y = self.parent.get(y) as usize;
+            if y >= 2 * N {
+                break;
+            }
+        }
+        Err(EmdError::Numerical)
     }
 
     /// Block pricing: scan rows round-robin from where the last scan stopped, over `width`
@@ -861,96 +924,168 @@ impl<const N: usize> EmdSolver<N> {
         Some((i, bj))
     }
 
-    /// Pivot the cell (i, j) with reduced cost `rc` into the basis.
+    /// Pivot the cell (i, j) into the basis: find the cycle's apex and the leaving arc (the
+    /// smallest flow among the arcs the cycle decreases), move θ around the cycle, re-hang the cut
+    /// subtree from the entering arc, and update the potentials.
+    ///
+    /// A narrow problem (at most 64 nodes) keeps each node's subtree as a bit set: the apex is
+    /// the first node above the row whose set holds the column, the sets change only along the
+    /// cycle, and the cut subtree's potentials all shift by the entering cell's reduced cost, one
+    /// add per node with no tree walk (a walk's data-dependent branches were a third of the
+    /// solver's time). The shifts carry rounding from pivot to pivot, so every `n + m` pivots the
+    /// potentials are recomputed fresh from the costs: their error stays within the chain of
+    /// `n + m` roundings that the pricing tolerance allows for. A wide problem finds the apex by
+    /// marks and recomputes every potential fresh at each pivot. O(cycle + n + m).
     ///
     /// # Errors
     /// [`EmdError::Numerical`] if the tree walk meets an inconsistency (never expected: a guard
     /// so that no input can make it index out of bounds).
-    fn pivot(&mut self, i: usize, j: usize) -> Result<(), EmdError> {
+    fn pivot(&mut self, r: &Run, i: usize, j: usize) -> Result<(), EmdError> {
+        let (n, m) = (r.n, r.m);
         let ri = i;
         let cj = N + j;
-        // Walk the cycle: find the leaving arc (minimum flow among decreasing arcs). An arc is
-        // stored at its child node. On the column side (climbing from cj), an arc decreases when
-        // its child is a column; on the row side (climbing from ri), when its child is a row.
-        let mut x = ri;
-        let mut y = cj;
-        let mut leave = NONE as usize;
-        let mut leave_side_row = false;
-        let mut theta = Q {
-            v: f32::INFINITY,
-            k: i32::MAX,
+        let marked = if r.wide {
+            Some(self.apex_by_marks(ri, cj, n, m)?)
+        } else {
+            None
         };
-        // Ties keep the first candidate found; the perturbation makes true ties impossible.
-        let consider =
-            |node: usize, row_side: bool, leave: &mut usize, lsr: &mut bool, th: &mut Q| {
-                let f = self.flow.get(node);
-                if f.lt(*th) {
-                    *th = f;
-                    *leave = node;
-                    *lsr = row_side;
-                }
-            };
-        while x != y {
-            if x == NONE as usize || y == NONE as usize {
+        let col_bit = 1u64 << ((n + j) & 63);
+        let is_apex = |s: &Self, x: usize| match marked {
+            Some(apex) => x == apex,
+            None => s.desc.get(x) & col_bit != 0,
+        };
+        // The leaving arc. An arc is stored at its child node, and a path alternates rows and
+        // columns: from ri the arcs at rows decrease, from cj those at columns. Ties keep the
+        // first candidate found; the perturbation makes true ties impossible.
+        let mut out = Leaving {
+            theta: Q {
+                v: f32::INFINITY,
+                k: i32::MAX,
+            },
+            node: NONE as usize,
+            row_side: false,
+        };
+        // Climbing from ri finds the apex on the way.
+        let mut x = ri;
+        let mut steps = 0;
+        let apex = loop {
+            if is_apex(self, x) {
+                break x;
+            }
+            out.consider(self.flow.get(x), x, true);
+            x = self.parent.get(x) as usize;
+            if x >= 2 * N {
                 return Err(EmdError::Numerical);
             }
-            let dx = self.depth.get(x);
-            let dy = self.depth.get(y);
-            if dx >= dy {
-                if x < N {
-                    consider(x, true, &mut leave, &mut leave_side_row, &mut theta);
-                }
-                x = self.parent.get(x) as usize;
+            if is_apex(self, x) {
+                break x;
             }
-            if dy >= dx && x != y {
-                if y >= N {
-                    consider(y, false, &mut leave, &mut leave_side_row, &mut theta);
-                }
-                y = self.parent.get(y) as usize;
+            x = self.parent.get(x) as usize;
+            steps += 2;
+            if x >= 2 * N || steps > n + m {
+                return Err(EmdError::Numerical);
+            }
+        };
+        let mut y = cj;
+        while y != apex {
+            out.consider(self.flow.get(y), y, false);
+            y = self.parent.get(y) as usize;
+            if y == apex {
+                break;
+            }
+            y = self.parent.get(y) as usize;
+            steps += 2;
+            if y >= 2 * N || steps > 2 * (n + m) {
+                return Err(EmdError::Numerical);
             }
         }
+        let Leaving {
+            theta,
+            node: leave,
+            row_side,
+        } = out;
         if leave == NONE as usize {
             return Err(EmdError::Numerical);
         }
-        let apex = x;
-        // Apply θ around the cycle.
-        let mut x = ri;
-        while x != apex {
-            let f = self.flow.get(x);
-            self.flow
-                .set(x, if x < N { f.sub(theta) } else { f.add(theta) });
-            x = self.parent.get(x) as usize;
-        }
-        let mut y = cj;
-        while y != apex {
-            let f = self.flow.get(y);
-            self.flow
-                .set(y, if y >= N { f.sub(theta) } else { f.add(theta) });
-            y = self.parent.get(y) as usize;
-        }
-        // Re-hang: the subtree below the leaving arc holds `start`; reverse the parent pointers
-        // from `start` up to the leaving node, and hang `start` from the entering arc's other end.
-        let (start, other) = if leave_side_row { (ri, cj) } else { (cj, ri) };
+        let rc = self.cost[i][j] - self.v[j] - self.u[i];
+        // The cut subtree, below the leaving arc, holds `start` and is re-hung from the entering
+        // arc's other end: it leaves the sets from its old parent up to the apex and joins those
+        // from `other` up to the apex; above the apex nothing changes.
+        let (start, other) = if row_side { (ri, cj) } else { (cj, ri) };
+        let cut = if r.wide { 0 } else { self.desc.get(leave) };
+        self.cycle_side(start, apex, theta, leave, cut, 0);
+        self.cycle_side(other, apex, theta, NONE as usize, 0, cut);
+        // Reverse the parent pointers from `start` up to the leaving node and hang `start` from
+        // `other`. Along that path each node's new subtree is the cut one less what was below it.
         let mut prev = other;
         let mut cur = start;
         let mut carried = theta;
+        let mut below = 0u64;
         loop {
             let next = self.parent.get(cur) as usize;
             let next_flow = self.flow.get(cur);
-            self.unlink(cur, next);
+            let was = self.desc.get(cur);
+            self.desc.set(cur, cut & !below);
             self.parent.set(cur, prev as u16);
-            self.link(cur, prev);
             self.flow.set(cur, carried);
             if cur == leave {
                 break;
             }
+            below = was;
             prev = cur;
             cur = next;
             carried = next_flow;
         }
+        self.stale += 1;
+        if r.wide || self.stale >= n + m {
+            return self.fresh_potentials(n, m);
+        }
+        // Shift the cut subtree: `start`'s potential makes the entering arc tight, and the rest
+        // of the subtree moves with it so that its own arcs stay tight.
+        let (du, dv) = if start == ri { (rc, -rc) } else { (-rc, rc) };
+        let (rows, cols) = (cut & ((1u64 << n) - 1), cut >> n);
+        if N <= 32 {
+            // Each side fits 32 bits: cheaper bit scans on a 32-bit core.
+            shift_bits(&mut self.u, rows as u32, du);
+            shift_bits(&mut self.v, cols as u32, dv);
+        } else {
+            shift_bits(&mut self.u, rows, du);
+            shift_bits(&mut self.v, cols, dv);
+        }
         self.set_from_parent(start, other);
-        self.refresh_subtree(start);
         Ok(())
+    }
+
+    /// Move θ along one side of the cycle, from `from` up to the apex: the arc at `from` and at
+    /// every other node above it decreases, the others increase. The subtree sets on the way
+    /// gain `gain`, and those above `leave` lose `lose`.
+    #[inline(always)]
+    fn cycle_side(
+        &mut self,
+        from: usize,
+        apex: usize,
+        theta: Q,
+        leave: usize,
+        lose: u64,
+        gain: u64,
+    ) {
+        let mut x = from;
+        let mut past = false;
+        while x != apex {
+            self.flow.set(x, self.flow.get(x).sub(theta));
+            let keep = if past { !lose } else { !0 };
+            self.desc.set(x, (self.desc.get(x) & keep) | gain);
+            past |= x == leave;
+            x = self.parent.get(x) as usize;
+            if x == apex {
+                break;
+            }
+            self.flow.set(x, self.flow.get(x).add(theta));
+            let keep = if past { !lose } else { !0 };
+            self.desc.set(x, (self.desc.get(x) & keep) | gain);
+            past |= x == leave;
+            x = self.parent.get(x) as usize;
+        }
     }
 
     /// The cost of the current flow.
@@ -1103,6 +1238,48 @@ impl Extent {
 /// the row minimum where time hardly counts (lambda 0); on unordered sets (`bench emd`'s uniform
 /// problems) the northwest corner is twice as slow, so they keep it too.
 const TIME_SHARE: f32 = 0.25;
+
+/// A word of bits that [`shift_bits`] walks.
+trait Bits: Copy {
+    fn is_zero(self) -> bool;
+    fn lowest(self) -> usize;
+    fn clear_lowest(self) -> Self;
+}
+
+impl Bits for u32 {
+    fn is_zero(self) -> bool {
+        self == 0
+    }
+    fn lowest(self) -> usize {
+        self.trailing_zeros() as usize
+    }
+    fn clear_lowest(self) -> Self {
+        self & (self - 1)
+    }
+}
+
+impl Bits for u64 {
+    fn is_zero(self) -> bool {
+        self == 0
+    }
+    fn lowest(self) -> usize {
+        self.trailing_zeros() as usize
+    }
+    fn clear_lowest(self) -> Self {
+        self & (self - 1)
+    }
+}
+
+/// Add `d` to `values[k]` for every bit k set in `bits`.
+#[inline(always)]
+fn shift_bits<B: Bits>(values: &mut [f32], mut bits: B, d: f32) {
+    while !bits.is_zero() {
+        if let Some(x) = values.get_mut(bits.lowest()) {
+            *x += d;
+        }
+        bits = bits.clear_lowest();
+    }
+}
 
 /// The index of the first smallest value.
 #[inline]

@@ -80,6 +80,24 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(gen::config(120, 0xe3d_0005))]
+
+    /// Sizes around the 64 points in all up to which the solver keeps each node's subtree as a
+    /// bit set (n + m from 56 to 72): narrow problems whose pivots outnumber their points (so the
+    /// potentials are recomputed fresh on the way) and wide ones, both kinds.
+    #[test]
+    fn emd_equals_lp_around_the_subtree_set_width(
+        c in (28usize..=36, 28usize..=36, gen::ground()).prop_flat_map(|(n, m, g)| {
+            (gen::set_with(n, g.kind, gen::Coords::Spread, gen::Masses::Random),
+             gen::set_with(m, g.kind, gen::Coords::Spread, gen::Masses::Random),
+             Just(g))
+        }).prop_map(|(a, b, g)| Case { class: Class::General, g, a, b })
+    ) {
+        check(&c)?;
+    }
+}
+
 /// The EMD of `a` and `b` with this thread's shared solver, or a test failure naming the error.
 pub fn emd(
     a: &[morphmatch_core::Feature],

@@ -231,7 +231,7 @@ fn euclidean(a: &[f32], b: &[f32], slack: f32) -> f32 {
     }
     let d = crate::float::sqrtf(s) - slack;
     if d.is_finite() {
-        d.max(0.0)
+        crate::float::max(d, 0.0)
     } else {
         0.0
     }
@@ -267,7 +267,7 @@ pub fn time_bound(a: &[Feature], b: &[Feature], lambda: f32) -> f32 {
     // |fa - fb|. Both sets are non-empty here (positive totals).
     let (mut i, mut j) = (0, 0);
     let (mut fa, mut fb) = (0.0f32, 0.0f32);
-    let mut t = a[0].t.min(b[0].t);
+    let mut t = crate::float::min(a[0].t, b[0].t);
     let mut area = 0.0f32;
     loop {
         while i < a.len() && a[i].t <= t {
@@ -279,7 +279,7 @@ pub fn time_bound(a: &[Feature], b: &[Feature], lambda: f32) -> f32 {
             j += 1;
         }
         let next = match (a.get(i), b.get(j)) {
-            (Some(x), Some(y)) => x.t.min(y.t),
+            (Some(x), Some(y)) => crate::float::min(x.t, y.t),
             (Some(x), None) => x.t,
             (None, Some(y)) => y.t,
             (None, None) => break,

@@ -417,7 +417,7 @@ impl<const N: usize> EmdSolver<N> {
         let ea = Extent::known_or_of(known.0, a)?;
         let eb = Extent::known_or_of(known.1, b)?;
         let (sa, sb) = (ea.mass, eb.mass);
-        if (sa - sb).abs() > 1e-3 * sa.max(sb) {
+        if (sa - sb).abs() > 1e-3 * crate::float::max(sa, sb) {
             return Err(EmdError::MassMismatch);
         }
         self.stats = SolveStats::default();
@@ -439,7 +439,7 @@ impl<const N: usize> EmdSolver<N> {
         let span = |c: usize| {
             let d = both.hi[c] - both.lo[c];
             if g.kind == JointKind::Angle && d < WRAP_EXACT {
-                d.min(180.0)
+                crate::float::min(d, 180.0)
             } else {
                 d * 1.001
             }
@@ -1127,15 +1127,56 @@ pub struct Extent {
     sorted: bool,
 }
 
+/// Masses from 2^-17 to below 2^16 (exponent fields 110 to 142) are whole multiples of 2^-40.
+const FIXED_EXP: (u32, u32) = (110, 142);
+/// Sets up to this long sum such masses below 2^63 (each is under 2^56).
+const FIXED_LEN: usize = 128;
+
+/// The sum of `s`'s masses, rounded once to f32. On 32-bit Arm, exact in 64-bit fixed point
+/// (units of 2^-40) when every mass is 0 or between 2^-17 and 2^16 and there are at most 128 of
+/// them, else summed in f64; elsewhere in f64 (exact for any realistic set, and a hardware add).
+/// Both give the correctly rounded exact sum wherever the f64 sum is exact, as it is for
+/// normalised masses of this size (at most 47 significant bits); the fixed point costs a shift
+/// and an add a mass on a Cortex-M4F, whose f64 additions are library calls.
+fn mass_total(s: &[Feature]) -> f32 {
+    if cfg!(target_arch = "arm") {
+        mass_total_fixed(s)
+    } else {
+        s.iter().map(|f| f64::from(f.m)).sum::<f64>() as f32
+    }
+}
+
+/// [`mass_total`] in fixed point where it can be.
+fn mass_total_fixed(s: &[Feature]) -> f32 {
+    let mut fixed = 0u64;
+    let mut other = s.len() > FIXED_LEN;
+    for f in s {
+        let bits = f.m.to_bits();
+        // The sign bit lands in `exp` too: negative masses (and -0.0) take the f64 path.
+        let exp = bits >> 23;
+        if (FIXED_EXP.0..=FIXED_EXP.1).contains(&exp) {
+            let significand = u64::from(bits & 0x7f_ffff | 0x80_0000);
+            fixed += significand << (exp - FIXED_EXP.0);
+        } else {
+            other |= bits != 0;
+        }
+    }
+    if other {
+        s.iter().map(|f| f64::from(f.m)).sum::<f64>() as f32
+    } else {
+        // A u64 to f32 conversion rounds to nearest; the power of two is exact.
+        fixed as f32 * f32::from_bits((127 - 40) << 23)
+    }
+}
+
 impl Extent {
-    /// Validate a set's masses and coordinates and summarise it. The mass is summed in f64,
-    /// which is exact for any realistic set of f32 masses, so that two orderings of the same
-    /// masses give the same total and identical sets normalise to identical masses.
+    /// Validate a set's masses and coordinates and summarise it. The mass is summed exactly
+    /// ([`mass_total`]) and rounded once, so that two orderings of the same masses give the same
+    /// total and identical sets normalise to identical masses.
     ///
     /// # Errors
     /// [`EmdError::NonFinite`], [`EmdError::BadMass`], as [`EmdSolver::emd`] reports them.
     pub fn of(s: &[Feature]) -> Result<Extent, EmdError> {
-        let mut total = 0.0f64;
         let mut lo = [f32::INFINITY; 3];
         let mut hi = [f32::NEG_INFINITY; 3];
         let mut sorted = true;
@@ -1146,7 +1187,6 @@ impl Extent {
         for f in s {
             finite &= f.is_finite();
             negative |= f.m < 0.0;
-            total += f64::from(f.m);
             for c in 0..3 {
                 lo[c] = if f.p[c] < lo[c] { f.p[c] } else { lo[c] };
                 hi[c] = if f.p[c] > hi[c] { f.p[c] } else { hi[c] };
@@ -1157,7 +1197,7 @@ impl Extent {
         if !finite {
             return Err(EmdError::NonFinite);
         }
-        let mass = total as f32;
+        let mass = mass_total(s);
         if negative || mass.is_nan() || mass <= 0.0 || mass.is_infinite() {
             return Err(EmdError::BadMass);
         }
@@ -1214,11 +1254,11 @@ impl Extent {
     fn union(&self, o: &Extent) -> Extent {
         let mut u = *self;
         for c in 0..3 {
-            u.lo[c] = u.lo[c].min(o.lo[c]);
-            u.hi[c] = u.hi[c].max(o.hi[c]);
+            u.lo[c] = crate::float::min(u.lo[c], o.lo[c]);
+            u.hi[c] = crate::float::max(u.hi[c], o.hi[c]);
         }
-        u.t0 = u.t0.min(o.t0);
-        u.t1 = u.t1.max(o.t1);
+        u.t0 = crate::float::min(u.t0, o.t0);
+        u.t1 = crate::float::max(u.t1, o.t1);
         u
     }
 
@@ -1413,6 +1453,31 @@ mod tests {
             v.iter_mut().take(n).for_each(|f| f.m /= total);
             v
         }
+    }
+
+    #[test]
+    fn mass_total_is_the_rounded_f64_sum() {
+        let mut r = Rng(0x9e37_79b9_7f4a_7c15);
+        let f64_sum = |s: &[Feature]| s.iter().map(|f| f64::from(f.m)).sum::<f64>() as f32;
+        for n in [1usize, 2, 7, 32, 64] {
+            for _ in 0..500 {
+                let mut v = r.set(n);
+                // Normalised masses, raw ones, some zero, tiny, large and negative ones.
+                match r.f32() {
+                    x if x < 0.2 => v[..n].iter_mut().for_each(|f| f.m *= 1000.0 * r.f32()),
+                    x if x < 0.3 => v[0].m = 0.0,
+                    x if x < 0.35 => v[n - 1].m = 1e-9,
+                    x if x < 0.4 => v[0].m = 70_000.0,
+                    x if x < 0.45 => v[0].m = -0.25,
+                    x if x < 0.5 => v[0].m = -0.0,
+                    _ => {}
+                }
+                let s = &v[..n];
+                assert_eq!(mass_total_fixed(s).to_bits(), f64_sum(s).to_bits(), "{s:?}");
+                assert_eq!(mass_total(s).to_bits(), f64_sum(s).to_bits(), "{s:?}");
+            }
+        }
+        assert_eq!(mass_total_fixed(&[]), 0.0);
     }
 
     #[test]

@@ -191,7 +191,7 @@ impl<const P: usize> Incremental<P> {
             self.cert_len = 0;
             self.magnitude = magnitude(&prev.p);
         }
-        self.magnitude = self.magnitude.max(magnitude(&p));
+        self.magnitude = crate::float::max(self.magnitude, magnitude(&p));
         if self.open_len >= MAX_OPEN as u64 {
             // The oldest ring sample scrolls out: keep its constraint as a slope interval.
             let i = self.open_len + 1 - MAX_OPEN as u64;
@@ -211,13 +211,13 @@ impl<const P: usize> Incremental<P> {
     fn fold_into_box(&mut self, i: u64, eps2: f32) {
         let a = self.key(self.len - 1).p;
         let s = self.open_at(i);
-        let k = i as f32;
+        let k = frames_f32(i);
         let tol = crate::float::sqrtf(eps2) * INV_SQRT3;
         for c in 0..3 {
             let lo = (s[c] - a[c] - tol) / k;
             let hi = (s[c] - a[c] + tol) / k;
-            self.slope_lo[c] = self.slope_lo[c].max(lo);
-            self.slope_hi[c] = self.slope_hi[c].min(hi);
+            self.slope_lo[c] = crate::float::max(self.slope_lo[c], lo);
+            self.slope_hi[c] = crate::float::min(self.slope_hi[c], hi);
         }
     }
 
@@ -234,7 +234,7 @@ impl<const P: usize> Incremental<P> {
     fn chord_holds(&mut self, p: Sample, eps2: f32) -> bool {
         let a = self.key(self.len - 1).p;
         // The chord spans open_len + 1 frames; open sample i sits i frames after the key.
-        let span = (self.open_len + 1) as f32;
+        let span = frames_f32(self.open_len + 1);
         let d = [
             (p[0] - a[0]) / span,
             (p[1] - a[1]) / span,
@@ -244,7 +244,7 @@ impl<const P: usize> Incremental<P> {
             return false;
         }
         let residual2 = |s: Sample, i: u64| {
-            let k = i as f32;
+            let k = frames_f32(i);
             let e0 = s[0] - (a[0] + d[0] * k);
             let e1 = s[1] - (a[1] + d[1] * k);
             let e2 = s[2] - (a[2] + d[2] * k);
@@ -263,7 +263,8 @@ impl<const P: usize> Incremental<P> {
         }
         // The exact test, and a new certificate when it holds.
         let eps = crate::float::sqrtf(eps2);
-        let margin = 3.0 * CERT_ROUNDING * (4.0 * self.magnitude.max(magnitude(&p)) + eps);
+        let margin =
+            3.0 * CERT_ROUNDING * (4.0 * crate::float::max(self.magnitude, magnitude(&p)) + eps);
         let mut radius = f32::INFINITY;
         for i in first..=self.open_len {
             let r2 = residual2(self.open_at(i), i);
@@ -275,7 +276,7 @@ impl<const P: usize> Incremental<P> {
                 self.cert_radius = -1.0;
                 return false;
             }
-            let room = (eps - crate::float::sqrtf(r2) - margin) / i as f32;
+            let room = (eps - crate::float::sqrtf(r2) - margin) / frames_f32(i);
             radius = if room < radius { room } else { radius };
         }
         self.cert_d = d;
@@ -400,17 +401,15 @@ impl<const P: usize> Incremental<P> {
 
 /// The largest magnitude of a sample's channels (NaN never: the caller checked the sample).
 fn magnitude(p: &Sample) -> f32 {
-    p[0].abs().max(p[1].abs()).max(p[2].abs())
+    use crate::float::max;
+    max(max(p[0].abs(), p[1].abs()), p[2].abs())
 }
 
 /// A count of frames as f32, the same value as `d as f32`: through u32 when it fits, which is one
 /// instruction on a 32-bit FPU (a u64 conversion is a software routine there).
 #[inline]
 fn frames_f32(d: u64) -> f32 {
-    match u32::try_from(d) {
-        Ok(d) => d as f32,
-        Err(_) => d as f32,
-    }
+    crate::float::u64_to_f32(d)
 }
 
 #[cfg(test)]

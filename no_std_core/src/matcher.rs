@@ -916,7 +916,7 @@ impl<
                         CENTROID_WORK * self.win_len[..n].iter().sum::<usize>() as u32,
                     );
                 }
-                let bound = templates.threshold(k).min(self.best[k].0);
+                let bound = crate::float::min(templates.threshold(k), self.best[k].0);
                 // Per joint bounds, kept for the distance's own abandoning (no second pass).
                 let mut lower = [0.0f32; J];
                 let mut lb = 0.0f32;
@@ -951,7 +951,7 @@ impl<
                         &self.tpl[j][..self.tpl_len[j]],
                         self.grounds[j].lambda,
                     );
-                    *l = l.max(t);
+                    *l = crate::float::max(*l, t);
                     lb += self.weights[j] * *l;
                 }
                 if lb > bound {
@@ -1182,7 +1182,7 @@ fn overlaps(a: (i64, i64), b: (i64, i64), share: f32) -> bool {
 /// Frames of the window for a template of `frames` frames at scale `s`: `round(s (frames - 1)) + 1`,
 /// at least 2.
 pub fn window_frames(frames: u32, s: f32) -> u64 {
-    let span = libm::roundf(s * (frames.saturating_sub(1)) as f32).max(1.0);
+    let span = crate::float::max(libm::roundf(s * (frames.saturating_sub(1)) as f32), 1.0);
     span as u64 + 1
 }
 

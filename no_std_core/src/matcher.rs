@@ -230,8 +230,9 @@ pub struct MatcherConfig {
     /// features stay in the scratch and the solver keeps its basis, so its distance is the one
     /// an unlimited frame computes, bit for bit), the template windows not started yet are taken
     /// on that frame's windows, and a template's curve gets its value (and may fire) when its
-    /// last scale is done. The next evaluation starts at the first hop boundary after the last
-    /// one finished. A frame then spends at most the budget plus one step (an EMD's set-up,
+    /// last scale is done. The next evaluation starts at the next hop boundary, or, when the last
+    /// one finished after that boundary, at the frame after it finished (the windows then end
+    /// there): the distance curves keep as many samples as the budget allows. A frame then spends at most the budget plus one step (an EMD's set-up,
     /// about `3 P²` cells, or one pivot): for a real-time part, at the price of later decisions
     /// when many windows pass the bounds at once. `None`: each evaluation is done within its
     /// frame.
@@ -398,6 +399,9 @@ pub struct Matcher<
     held: heapless::Vec<(Event<'t>, u64), K>,
     /// The window of the last released event (start and end, microseconds).
     released: Option<(i64, i64)>,
+    /// The first frame at which a new evaluation may start: the hop boundary after the last one
+    /// started (an evaluation the budget carried past it starts as soon as the last finishes).
+    next_due: u64,
     stats: MatcherStats,
 }
 
@@ -573,6 +577,7 @@ impl<
             springs,
             held: heapless::Vec::new(),
             released: None,
+            next_due: 0,
             stats: MatcherStats::default(),
         })
     }
@@ -657,9 +662,14 @@ impl<
             // is under way (a suspended sum may be a template's last window).
             let idle = self.active.is_none() && self.pending[..count].iter().all(|&p| p == 0);
             if idle {
-                if frame % u64::from(self.cfg.hop) != 0 {
+                // A hop boundary, or the first frame after an evaluation the budget carried
+                // past one (its windows end here; without a budget every evaluation finishes
+                // on its boundary, so this is every hop-th frame).
+                if frame < self.next_due {
                     return Ok(self.compete(found, frame, false));
                 }
+                let hop = u64::from(self.cfg.hop);
+                self.next_due = (frame / hop + 1) * hop;
                 // A new evaluation: every scale of every template.
                 let all = (1u8 << self.cfg.scale_count) - 1;
                 for k in 0..count {
@@ -1544,6 +1554,54 @@ mod tests {
             Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(&t, cfg),
             Err(StreamError::BadConfig)
         ));
+    }
+
+    #[test]
+    fn an_evaluation_carried_past_a_boundary_is_followed_at_once() {
+        let t = templates();
+        let (open_most, _) = busiest_frame(&t, MatcherConfig::default());
+        let hop = 4u64;
+        let cfg = MatcherConfig {
+            hop: hop as u32,
+            budget: Some((open_most / 8).max(1) as u32),
+            ..MatcherConfig::default()
+        };
+        let mut m = Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(&t, cfg).unwrap();
+        // Each evaluation's first and last frames (it starts when `next_due` moves).
+        let mut runs: Vec<(u64, u64)> = Vec::new();
+        let mut under_way = None;
+        for (i, f) in stream().iter().enumerate() {
+            let frame = i as u64;
+            let due = m.next_due;
+            m.feed(Instant::from_millis(i as i64 * 10), f).unwrap();
+            if m.next_due != due {
+                assert!(
+                    under_way.is_none(),
+                    "frame {frame}: two evaluations at once"
+                );
+                under_way = Some(frame);
+            }
+            let idle = m.active.is_none() && m.pending.iter().all(|&p| p == 0);
+            if idle {
+                if let Some(s) = under_way.take() {
+                    runs.push((s, frame));
+                }
+            }
+        }
+        // The next one starts at the boundary after the last one's start, or the frame after
+        // the last one finished if that is later: no boundary's sample is skipped.
+        for w in runs.windows(2) {
+            let ((s, e), (next, _)) = (w[0], w[1]);
+            assert_eq!(next, ((s / hop + 1) * hop).max(e + 1), "{w:?}");
+        }
+        let carried = runs
+            .iter()
+            .filter(|(s, e)| *e >= (s / hop + 1) * hop)
+            .count();
+        assert!(
+            carried > 0,
+            "no evaluation was carried past a boundary: {runs:?}"
+        );
     }
 
     #[test]

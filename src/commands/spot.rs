@@ -118,7 +118,7 @@ pub struct MatchArgs {
     /// A unit is an EMD cost-matrix cell (set-up or pricing), with a charge per key point for
     /// window features. An evaluation the budget stops carries on at the next frames, down to
     /// one EMD's pivots, so no frame costs much more than N units: for a real-time part (the
-    /// Cortex-M4F example runs with 8,000 and hop 4, about 50 instructions a unit there).
+    /// Cortex-M4F example runs with 5,000 and hop 4, about 40 instructions a unit there).
     /// Events may then be decided some frames later, and missed when every frame is busy.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub budget: u32,

@@ -377,6 +377,29 @@ fn band<'s, F: Fn(&[Sample], &[Sample]) -> f32>(
     m: usize,
     r: usize,
     bound: f32,
+    prev: &'s mut [f32],
+    cur: &'s mut [f32],
+    cell: F,
+) -> Option<f32> {
+    // Without a bound no row can exceed it: the loop then keeps no row minimum.
+    if bound == f32::INFINITY {
+        band_rows::<false, F>(a, b, joints, n, m, r, bound, prev, cur, cell)
+    } else {
+        band_rows::<true, F>(a, b, joints, n, m, r, bound, prev, cur, cell)
+    }
+}
+
+/// [`band`], abandoning when a row's minimum exceeds `bound` if `ABANDON`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn band_rows<'s, const ABANDON: bool, F: Fn(&[Sample], &[Sample]) -> f32>(
+    a: &[Sample],
+    b: &[Sample],
+    joints: usize,
+    n: usize,
+    m: usize,
+    r: usize,
+    bound: f32,
     mut prev: &'s mut [f32],
     mut cur: &'s mut [f32],
     cell: F,
@@ -398,12 +421,14 @@ fn band<'s, F: Fn(&[Sample], &[Sample]) -> f32>(
             let best = fmin(fmin(*diag, *up), left);
             left = cell(ai, bj) + best;
             *out = left;
-            row_min = fmin(row_min, left);
+            if ABANDON {
+                row_min = fmin(row_min, left);
+            }
         }
         if let Some(x) = cur.get_mut(hi + 2) {
             *x = f32::INFINITY;
         }
-        if row_min > bound {
+        if ABANDON && row_min > bound {
             return None;
         }
         core::mem::swap(&mut prev, &mut cur);

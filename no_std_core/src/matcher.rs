@@ -231,11 +231,11 @@ pub struct MatcherConfig {
     /// an unlimited frame computes, bit for bit), the template windows not started yet are taken
     /// on that frame's windows, and a template's curve gets its value (and may fire) when its
     /// last scale is done. The next evaluation starts at the next hop boundary, or, when the last
-    /// one finished after that boundary, at the frame after it finished (the windows then end
-    /// there): the distance curves keep as many samples as the budget allows. A frame then spends at most the budget plus one step (an EMD's set-up,
-    /// about `3 P²` cells, or one pivot): for a real-time part, at the price of later decisions
-    /// when many windows pass the bounds at once. `None`: each evaluation is done within its
-    /// frame.
+    /// one finished at or after that boundary, at the frame after it finished (the windows then
+    /// end there): the distance curves keep as many samples as the budget allows. A frame then
+    /// spends at most the budget plus one step (an EMD's set-up, about `3 P²` cells, or one
+    /// pivot): for a real-time part, at the price of later decisions when many windows pass the
+    /// bounds at once. `None`: each evaluation is done within its frame.
     pub budget: Option<u32>,
 }
 

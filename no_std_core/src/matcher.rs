@@ -927,10 +927,15 @@ impl<
                     );
                 }
                 let bound = crate::float::min(templates.threshold(k), self.best[k].0);
-                // Per joint bounds, kept for the distance's own abandoning (no second pass).
+                // Per joint bounds, kept for the distance's own abandoning (no second pass). The
+                // terms are not negative (weights are checked), so a partial sum over the bound
+                // decides as the whole sum would: the rest is not computed.
                 let mut lower = [0.0f32; J];
                 let mut lb = 0.0f32;
                 for (j, l) in lower[..n].iter_mut().enumerate() {
+                    if lb > bound {
+                        break;
+                    }
                     let tc = &self.tpl_centroids[k][j];
                     *l = match self.win_centroids[j].bound(tc) {
                         Some(d) => d,
@@ -956,6 +961,9 @@ impl<
                 // through, for a merge of two sorted lists per joint.
                 let mut lb = 0.0f32;
                 for (j, l) in lower[..n].iter_mut().enumerate() {
+                    if lb > bound {
+                        break;
+                    }
                     let t = time_bound(
                         &self.win[j][..self.win_len[j]],
                         &self.tpl[j][..self.tpl_len[j]],

@@ -1139,15 +1139,16 @@ const FIXED_LEN: usize = 128;
 /// normalised masses of this size (at most 47 significant bits); the fixed point costs a shift
 /// and an add a mass on a Cortex-M4F, whose f64 additions are library calls.
 fn mass_total(s: &[Feature]) -> f32 {
-    if cfg!(target_arch = "arm") {
+    let fixed = if cfg!(target_arch = "arm") {
         mass_total_fixed(s)
     } else {
-        s.iter().map(|f| f64::from(f.m)).sum::<f64>() as f32
-    }
+        None
+    };
+    fixed.unwrap_or_else(|| s.iter().map(|f| f64::from(f.m)).sum::<f64>() as f32)
 }
 
-/// [`mass_total`] in fixed point where it can be.
-fn mass_total_fixed(s: &[Feature]) -> f32 {
+/// [`mass_total`] in fixed point, `None` for a set it cannot take.
+fn mass_total_fixed(s: &[Feature]) -> Option<f32> {
     let mut fixed = 0u64;
     let mut other = s.len() > FIXED_LEN;
     for f in s {
@@ -1161,12 +1162,8 @@ fn mass_total_fixed(s: &[Feature]) -> f32 {
             other |= bits != 0;
         }
     }
-    if other {
-        s.iter().map(|f| f64::from(f.m)).sum::<f64>() as f32
-    } else {
-        // A u64 to f32 conversion rounds to nearest; the power of two is exact.
-        fixed as f32 * f32::from_bits((127 - 40) << 23)
-    }
+    // A u64 to f32 conversion rounds to nearest; the power of two is exact.
+    (!other).then(|| fixed as f32 * f32::from_bits((127 - 40) << 23))
 }
 
 impl Extent {
@@ -1286,29 +1283,23 @@ trait Bits: Copy {
     fn clear_lowest(self) -> Self;
 }
 
-impl Bits for u32 {
-    fn is_zero(self) -> bool {
-        self == 0
-    }
-    fn lowest(self) -> usize {
-        self.trailing_zeros() as usize
-    }
-    fn clear_lowest(self) -> Self {
-        self & (self - 1)
-    }
+macro_rules! bits_for {
+    ($($t:ty),*) => {$(
+        impl Bits for $t {
+            fn is_zero(self) -> bool {
+                self == 0
+            }
+            fn lowest(self) -> usize {
+                self.trailing_zeros() as usize
+            }
+            fn clear_lowest(self) -> Self {
+                self & (self - 1)
+            }
+        }
+    )*};
 }
 
-impl Bits for u64 {
-    fn is_zero(self) -> bool {
-        self == 0
-    }
-    fn lowest(self) -> usize {
-        self.trailing_zeros() as usize
-    }
-    fn clear_lowest(self) -> Self {
-        self & (self - 1)
-    }
-}
+bits_for!(u32, u64);
 
 /// Add `d` to `values[k]` for every bit k set in `bits`.
 #[inline(always)]
@@ -1473,11 +1464,12 @@ mod tests {
                     _ => {}
                 }
                 let s = &v[..n];
-                assert_eq!(mass_total_fixed(s).to_bits(), f64_sum(s).to_bits(), "{s:?}");
+                let fixed = mass_total_fixed(s).unwrap_or_else(|| f64_sum(s));
+                assert_eq!(fixed.to_bits(), f64_sum(s).to_bits(), "{s:?}");
                 assert_eq!(mass_total(s).to_bits(), f64_sum(s).to_bits(), "{s:?}");
             }
         }
-        assert_eq!(mass_total_fixed(&[]), 0.0);
+        assert_eq!(mass_total_fixed(&[]), Some(0.0));
     }
 
     #[test]

@@ -5,7 +5,7 @@
 //! it a clip's frames with their timestamps, and collects the events.
 
 use morphmatch_core::error::{Capacity, StreamError};
-use morphmatch_core::matcher::{Event, Matcher, MatcherConfig, Templates};
+use morphmatch_core::matcher::{Event, Matcher, MatcherConfig, MatcherStats, Templates};
 use morphmatch_core::motion::{Feature, Instant, JointKind, Sample};
 
 use crate::motion::Clip;
@@ -274,6 +274,8 @@ pub struct Replay {
     pub events: Vec<SpotEvent>,
     /// Frames the matcher rejected (non-finite samples, time going back).
     pub rejected: u64,
+    /// The matcher's counters at the end.
+    pub stats: MatcherStats,
 }
 
 /// Feed every frame of `clip` (its joints in the templates' order) to `matcher`, with the clip's
@@ -305,6 +307,7 @@ pub fn replay<T: Templates>(
         }
         out.events.extend(rest.iter().map(SpotEvent::from));
     }
+    out.stats = matcher.stats();
     Ok(out)
 }
 

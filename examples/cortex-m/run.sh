@@ -17,10 +17,10 @@ fw_target=${fw_target:-$here/target}
 gen=${MORPHMATCH_FW_INPUTS:-$here/generated}
 joints=LeftArm,RightArm,LeftUpLeg,RightUpLeg,LeftLeg,RightLeg
 clips=(07_01 09_01 02_04 06_08)
-# The matcher evaluates every 4th frame (30 Hz at 120 Hz) and spends at most 5,000 units of
+# The matcher evaluates every 4th frame (30 Hz at 120 Hz) and spends at most 1,800 units of
 # work a frame (EMD cost-matrix cells; spot --hop, --budget; README "On a microcontroller"),
 # the least that keeps the 8 gestures of an unlimited matcher; both can be overridden.
-budget=${MORPHMATCH_FW_BUDGET:-5000}
+budget=${MORPHMATCH_FW_BUDGET:-1800}
 hop=${MORPHMATCH_FW_HOP:-4}
 
 cargo build -j2 --release --bin morphmatch --manifest-path "$root/Cargo.toml"

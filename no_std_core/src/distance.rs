@@ -220,6 +220,32 @@ impl Centroid {
         // exact embedding's, so shrinking by both slacks keeps the bound valid.
         Some(euclidean(&self.circle, &other.circle, 2.0 * SINCOS_MARGIN))
     }
+
+    /// A bound at least [`Centroid::bound`] once a bound `time` on the time part is known (such
+    /// as [`time_bound`]): `sqrt(c² + time²)`, `c` the centroids' distance on the channels
+    /// alone. Every flow `f` of the EMD pays `f |(dp, lambda dt)|`, and the norm of a sum is at
+    /// most the sum of the norms (Minkowski), so the EMD is at least the norm of
+    /// `(sum f |dp|, sum f lambda |dt|)`; the first is at least the centroids' distance on the
+    /// channels (on circles for a pair that may wrap, whose chords are shorter than the arcs),
+    /// the second at least `time` (the 1-D transport of the time marginals is the cheapest of
+    /// all flows). `None` when circles are needed and missing, as for [`Centroid::bound`].
+    pub fn bound_with_time(&self, other: &Centroid, time: f32) -> Option<f32> {
+        let plain = !self.angle || {
+            let reach = self.spread + other.spread;
+            (0..3).all(|k| (self.mean[k] - other.mean[k]).abs() + reach < NO_WRAP)
+        };
+        let space = if plain {
+            euclidean(&self.mean[..3], &other.mean[..3], 0.0)
+        } else if self.circle_ready && other.circle_ready {
+            euclidean(&self.circle[..6], &other.circle[..6], 2.0 * SINCOS_MARGIN)
+        } else {
+            return None;
+        };
+        let time = if time.is_finite() { time } else { 0.0 };
+        // The two parts each carry their rounding; a relative margin covers the norm's.
+        let v = crate::float::sqrtf(space * space + time * time) * (1.0 - 1e-5);
+        Some(if v.is_finite() { v } else { 0.0 })
+    }
 }
 
 /// `|a - b|`, less `slack`, at least 0 (0 when not finite).

@@ -57,7 +57,10 @@ pub struct KeyPoint {
 /// The incremental simplifier of one joint, with room for `P` key points.
 #[derive(Debug, Clone)]
 pub struct Incremental<const P: usize> {
-    keys: [KeyPoint; P],
+    /// The key points' frames and samples, apart (a [`KeyPoint`] is padded to 24 bytes: 4 a
+    /// key saved, 768 bytes of the 6-joint, 32-point microcontroller matcher).
+    key_frames: [u64; P],
+    key_samples: [Sample; P],
     /// Index of the oldest key point in `keys`, and how many are stored.
     head: usize,
     len: usize,
@@ -111,10 +114,8 @@ impl<const P: usize> Incremental<P> {
         #[allow(clippy::let_unit_value)]
         let () = Self::VALID;
         Incremental {
-            keys: [KeyPoint {
-                frame: 0,
-                p: [0.0; 3],
-            }; P],
+            key_frames: [0; P],
+            key_samples: [[0.0; 3]; P],
             head: 0,
             len: 0,
             overwritten: false,
@@ -137,8 +138,8 @@ impl<const P: usize> Incremental<P> {
     }
 
     /// The key points stored, oldest first.
-    pub fn keys(&self) -> impl Iterator<Item = &KeyPoint> + '_ {
-        (0..self.len).map(move |k| &self.keys[(self.head + k) % P])
+    pub fn keys(&self) -> impl Iterator<Item = KeyPoint> + '_ {
+        (0..self.len).map(move |k| self.key(k))
     }
 
     /// The newest sample and its frame number.
@@ -153,7 +154,11 @@ impl<const P: usize> Incremental<P> {
     }
 
     fn key(&self, k: usize) -> KeyPoint {
-        self.keys[(self.head + k) % P]
+        let i = (self.head + k) % P;
+        KeyPoint {
+            frame: self.key_frames[i],
+            p: self.key_samples[i],
+        }
     }
 
     fn push_key(&mut self, kp: KeyPoint) {
@@ -163,7 +168,9 @@ impl<const P: usize> Incremental<P> {
             self.head = (self.head + 1) % P;
             self.len -= 1;
         }
-        self.keys[(self.head + self.len) % P] = kp;
+        let i = (self.head + self.len) % P;
+        self.key_frames[i] = kp.frame;
+        self.key_samples[i] = kp.p;
         self.len += 1;
     }
 
@@ -287,13 +294,12 @@ impl<const P: usize> Incremental<P> {
     }
 
     /// The simplified curve's value at `frame`, from stored key `lo`, the last vertex at or
-    /// before it, and the next vertex (the next key, or the current sample `cur`).
+    /// before it, and the next vertex (the next key before the end point `cur`, or `cur`).
     fn interpolate(&self, lo: usize, frame: u64, cur: KeyPoint) -> Sample {
         let a = self.key(lo);
-        let b = if lo + 1 < self.len {
-            self.key(lo + 1)
-        } else {
-            cur
+        let b = match lo + 1 < self.len {
+            true if self.key(lo + 1).frame < cur.frame => self.key(lo + 1),
+            _ => cur,
         };
         if a.frame == frame || b.frame == a.frame {
             return a.p;
@@ -306,11 +312,14 @@ impl<const P: usize> Incremental<P> {
         ]
     }
 
-    /// The checks of a window `[start, now]` (as [`Incremental::window`]'s errors), and the
-    /// last stored key at or before `start` with the current sample. The walk back passes only
-    /// the window's own keys, not the whole ring.
-    fn reach(&self, start: u64) -> Result<(usize, KeyPoint), StreamError> {
-        let cur = self.current().ok_or(StreamError::NotEnoughFrames)?;
+    /// The checks of a window `[start, end]` (as [`Incremental::window_to`]'s errors), and the
+    /// last stored key at or before `start`. The walk back passes only the keys since `start`,
+    /// not the whole ring.
+    fn reach(&self, start: u64, end: &KeyPoint) -> Result<usize, StreamError> {
+        let cur = self.current.ok_or(StreamError::NotEnoughFrames)?;
+        if end.frame > cur {
+            return Err(StreamError::NotEnoughFrames);
+        }
         let first = self.key(0).frame;
         if start < first && self.overwritten {
             // The polyline before the oldest stored key point is gone.
@@ -319,7 +328,7 @@ impl<const P: usize> Incremental<P> {
                 capacity: P,
             });
         }
-        if start < first || start >= cur.frame {
+        if start < first || start >= end.frame {
             return Err(StreamError::NotEnoughFrames);
         }
         // Key 0 is at or before `start`, by the checks above.
@@ -327,7 +336,12 @@ impl<const P: usize> Incremental<P> {
         while lo > 0 && self.key(lo).frame > start {
             lo -= 1;
         }
-        Ok((lo, cur))
+        Ok(lo)
+    }
+
+    /// The current frame and its sample, as an end point for [`Incremental::window_to`].
+    fn now(&self) -> Result<KeyPoint, StreamError> {
+        self.current().ok_or(StreamError::NotEnoughFrames)
     }
 
     /// The length of the simplified curve over the window `[start, now]`, and its number of
@@ -338,7 +352,17 @@ impl<const P: usize> Incremental<P> {
     /// # Errors
     /// As [`Incremental::window`], except that no output can be too small.
     pub fn path_length(&self, start: u64) -> Result<(f32, usize), StreamError> {
-        let (lo, cur) = self.reach(start)?;
+        self.path_length_to(start, &self.now()?)
+    }
+
+    /// [`Incremental::path_length`] over the window `[start, end.frame]` that ended at an earlier
+    /// frame (see [`Incremental::window_to`]).
+    ///
+    /// # Errors
+    /// As [`Incremental::window_to`], except that no output can be too small.
+    pub fn path_length_to(&self, start: u64, end: &KeyPoint) -> Result<(f32, usize), StreamError> {
+        let lo = self.reach(start, end)?;
+        let cur = *end;
         let mut path = 0.0f32;
         let mut step = |a: &Sample, b: &Sample| {
             let d = (0..3).map(|c| (b[c] - a[c]) * (b[c] - a[c])).sum::<f32>();
@@ -372,7 +396,27 @@ impl<const P: usize> Incremental<P> {
     /// is shorter than 2 frames; [`StreamError::CapacityExceeded`] when `out` is too small or a
     /// key point the window needs was overwritten.
     pub fn window(&self, start: u64, out: &mut [Feature]) -> Result<usize, StreamError> {
-        let (lo, cur) = self.reach(start)?;
+        self.window_to(start, &self.now()?, out)
+    }
+
+    /// The features the window `[start, end.frame]` had when `end.frame` was the current frame,
+    /// `end.p` the sample given for it then (a matcher whose evaluation lags the stream keeps
+    /// it): the same features, bit for bit, as [`Incremental::window`] computed at that frame.
+    /// Key points are only ever added at or after the frame before the current one, so those
+    /// before `end.frame` never change; the polyline's value at `start` is taken towards the
+    /// end point, as it was then.
+    ///
+    /// # Errors
+    /// As [`Incremental::window`]; also [`StreamError::NotEnoughFrames`] for an end after the
+    /// current frame.
+    pub fn window_to(
+        &self,
+        start: u64,
+        end: &KeyPoint,
+        out: &mut [Feature],
+    ) -> Result<usize, StreamError> {
+        let lo = self.reach(start, end)?;
+        let cur = *end;
         let span = frames_f32(cur.frame - start);
         let cap = out.len();
         let mut n = 0;
@@ -557,6 +601,56 @@ mod tests {
         assert_eq!(inc.path_length(299), Err(StreamError::NotEnoughFrames));
         assert_eq!(
             Incremental::<4>::new().path_length(0),
+            Err(StreamError::NotEnoughFrames)
+        );
+    }
+
+    #[test]
+    fn a_window_ending_earlier_has_the_features_it_had_then() {
+        let mut inc = Incremental::<64>::new();
+        let mut out = [Feature::default(); 64];
+        let mut late = [Feature::default(); 64];
+        // The features and path of windows ending at each frame, as computed then.
+        let mut then: Vec<(u64, u64, KeyPoint, Vec<Feature>, f32)> = Vec::new();
+        for i in 0..400u64 {
+            let t = i as f32 * 0.05;
+            let p = [
+                30.0 * libm::sinf(t),
+                10.0 * libm::cosf(2.3 * t),
+                (i % 37) as f32,
+            ];
+            inc.push(i, p, 1.0);
+            let now = inc.current().unwrap();
+            assert_eq!(now, KeyPoint { frame: i, p });
+            for back in [1u64, 9, 60, 150] {
+                let Some(start) = i.checked_sub(back) else {
+                    continue;
+                };
+                let n = inc.window(start, &mut out).unwrap();
+                let path = inc.path_length(start).unwrap().0;
+                then.push((i, start, now, out[..n].to_vec(), path));
+            }
+            // Windows that ended up to 24 frames ago: the same bits now.
+            for (end, start, kp, want, path) in &then {
+                if i - end > 24 {
+                    continue;
+                }
+                let n = inc.window_to(*start, kp, &mut late).unwrap();
+                assert_eq!(&late[..n], &want[..], "frame {i}, window {start}..{end}");
+                let got = inc.path_length_to(*start, kp).unwrap().0;
+                assert_eq!(
+                    got.to_bits(),
+                    path.to_bits(),
+                    "frame {i}, window {start}..{end}"
+                );
+            }
+        }
+        let future = KeyPoint {
+            frame: 400,
+            p: [0.0; 3],
+        };
+        assert_eq!(
+            inc.window_to(390, &future, &mut late),
             Err(StreamError::NotEnoughFrames)
         );
     }

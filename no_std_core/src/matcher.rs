@@ -62,7 +62,7 @@ use crate::distance::{given_bounds, time_bound, Centroid, Distance, JointSum};
 use crate::dtw::FrameMetric;
 use crate::emd::{EmdSolver, Ground};
 use crate::error::{Capacity, StreamError};
-use crate::incremental::Incremental;
+use crate::incremental::{Incremental, KeyPoint};
 use crate::motion::{AngleUnwrapper, Feature, Instant, JointKind, Sample};
 use crate::pack::Pack;
 use crate::simplify::simplify;
@@ -200,6 +200,12 @@ impl Default for Competition {
 /// Most time scales a matcher evaluates.
 pub const MAX_SCALES: usize = 4;
 
+/// Most evaluations queued at once: with [`MatcherConfig::budget`], the hop boundaries that
+/// arrive while an evaluation is carried over frames wait for it (with their frames' samples),
+/// up to this many including the one under way; a boundary finding the queue full is dropped
+/// ([`MatcherStats::dropped_evaluations`]).
+pub const BACKLOG: usize = 4;
+
 /// The matcher's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MatcherConfig {
@@ -298,6 +304,13 @@ pub struct MatcherStats {
     pub emd_work: u64,
     /// Frames on which [`MatcherConfig::budget`] stopped an evaluation (carried to the next).
     pub budget_stops: u64,
+    /// Hop boundaries not evaluated, or not finished, because [`BACKLOG`] evaluations were
+    /// waiting or the evaluation lagged more than [`BACKLOG`] hops behind the stream (a budget
+    /// too small for the stream's work).
+    pub dropped_evaluations: u64,
+    /// The most frames an evaluation finished after the frame its windows end at (0 without a
+    /// budget): how much later than at once a budget makes a decision.
+    pub max_lag: u64,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -399,9 +412,12 @@ pub struct Matcher<
     held: heapless::Vec<(Event<'t>, u64), K>,
     /// The window of the last released event (start and end, microseconds).
     released: Option<(i64, i64)>,
-    /// The first frame at which a new evaluation may start: the hop boundary after the last one
-    /// started (an evaluation the budget carried past it starts as soon as the last finishes).
-    next_due: u64,
+    /// The queued evaluations (the oldest under way once `started`): a ring of [`BACKLOG`] hop
+    /// boundaries, each with its frame's samples, the end points of its windows.
+    ends: [(u64, [Sample; J]); BACKLOG],
+    queue_head: u8,
+    queue_len: u8,
+    started: bool,
     stats: MatcherStats,
 }
 
@@ -528,7 +544,14 @@ impl<
                 };
                 continue;
             }
-            let longest = window_frames(frames, max_scale);
+            // With a budget, windows are built until they end [`BACKLOG`] hops ago: the rings
+            // hold that much more.
+            let lag = if cfg.budget.is_some() {
+                max_lag(cfg.hop)
+            } else {
+                0
+            };
+            let longest = window_frames(frames, max_scale) + lag;
             if longest > W as u64 {
                 return Err(StreamError::CapacityExceeded {
                     what: Capacity::Frames,
@@ -577,7 +600,10 @@ impl<
             springs,
             held: heapless::Vec::new(),
             released: None,
-            next_due: 0,
+            ends: [(0, [[0.0; 3]; J]); BACKLOG],
+            queue_head: 0,
+            queue_len: 0,
+            started: false,
             stats: MatcherStats::default(),
         })
     }
@@ -657,55 +683,140 @@ impl<
                 }
             }
         } else {
-            let count = self.templates.count();
-            // The last evaluation is finished when no scale is left to start and no joint sum
-            // is under way (a suspended sum may be a template's last window).
+            if frame % u64::from(self.cfg.hop) == 0 {
+                self.enqueue(frame);
+            }
+            let mut left = self.cfg.budget.unwrap_or(u32::MAX);
+            self.evaluate(frame, time, &mut left, &mut found)?;
+        }
+        Ok(self.compete(found, frame, false))
+    }
+
+    /// Queue the evaluation of the windows ending at hop boundary `frame`, with the frame's
+    /// samples (the windows' end points, [`Incremental::window_to`]); counted and dropped when
+    /// [`BACKLOG`] evaluations are waiting already.
+    fn enqueue(&mut self, frame: u64) {
+        let len = usize::from(self.queue_len);
+        if len == BACKLOG {
+            self.stats.dropped_evaluations += 1;
+            return;
+        }
+        let slot = (usize::from(self.queue_head) + len) % BACKLOG;
+        self.ends[slot].0 = frame;
+        self.ends[slot].1[..self.joints].copy_from_slice(&self.frame[..self.joints]);
+        self.queue_len += 1;
+    }
+
+    /// Work through the queued evaluations, the oldest first, while `left` lasts; decide each
+    /// template whose windows are done (decided at `frame`, `time`). Not inlined: `feed` and
+    /// `flush` share one copy (8 kB of the firmware's flash).
+    #[inline(never)]
+    fn evaluate(
+        &mut self,
+        frame: u64,
+        time: Instant,
+        left: &mut u32,
+        found: &mut heapless::Vec<Event<'t>, K>,
+    ) -> Result<(), StreamError> {
+        let count = self.templates.count();
+        loop {
+            if self.started
+                && frame - self.ends[usize::from(self.queue_head)].0 > max_lag(self.cfg.hop)
+            {
+                // Too late: the rest of this evaluation is dropped, its templates not decided
+                // yet keep their curves without this sample.
+                self.pending = [0; K];
+                self.active = None;
+                self.pop();
+                self.stats.dropped_evaluations += 1;
+            }
+            // The evaluation under way is finished when no scale is left to start and no joint
+            // sum is under way (a suspended sum may be a template's last window).
             let idle = self.active.is_none() && self.pending[..count].iter().all(|&p| p == 0);
             if idle {
-                // A hop boundary, or the first frame after an evaluation the budget carried
-                // past one (its windows end here; without a budget every evaluation finishes
-                // on its boundary, so this is every hop-th frame).
-                if frame < self.next_due {
-                    return Ok(self.compete(found, frame, false));
+                if self.started {
+                    let end = self.ends[usize::from(self.queue_head)].0;
+                    self.stats.max_lag = self.stats.max_lag.max(frame - end);
+                    self.pop();
                 }
-                let hop = u64::from(self.cfg.hop);
-                self.next_due = (frame / hop + 1) * hop;
-                // A new evaluation: every scale of every template.
+                // A frame's events fit its list: a template fires at most once an evaluation,
+                // so a frame that decided events starts no other (a rule of the stream, not
+                // of the capacity K, so that every build decides alike).
+                if self.queue_len == 0 || *left == 0 || !found.is_empty() {
+                    return Ok(());
+                }
+                // Behind the stream (the budget is short of its work): a boundary more than a
+                // hop late gives way to the next queued one, so that the evaluation started is
+                // fresh enough to finish within `max_lag` rather than be dropped half done.
+                let slack = u64::from(self.cfg.hop);
+                while self.queue_len > 1
+                    && frame - self.ends[usize::from(self.queue_head)].0 > slack
+                {
+                    self.pop();
+                    self.stats.dropped_evaluations += 1;
+                }
+                // A new evaluation: every scale of every template, on the windows ending at
+                // the oldest queued boundary.
                 let all = (1u8 << self.cfg.scale_count) - 1;
                 for k in 0..count {
                     self.pending[k] = all;
                     self.best[k] = (f32::INFINITY, NO_WINDOW);
                 }
+                self.started = true;
             }
-            // The templates this frame works on; those whose last window is done are decided.
+            let end = self.ends[usize::from(self.queue_head)].0;
+            // The templates this step works on; those whose last window is done are decided.
             let active = self.active.map(|a| a.k);
             let due: [bool; K] =
                 core::array::from_fn(|k| self.pending[k] != 0 || active == Some(k));
-            if due.iter().any(|&d| d) {
-                self.win_at = None;
-                if let Err(e) = self.distances(frame) {
-                    // The evaluation is lost, as a frame is; the next hop starts afresh.
-                    self.pending = [0; K];
-                    self.active = None;
-                    return Err(e);
-                }
-                let active = self.active.map(|a| a.k);
-                for (k, &was_due) in due.iter().enumerate() {
-                    if was_due && self.pending[k] == 0 && active != Some(k) {
-                        if let Some(e) = self.decide(k, frame, time) {
-                            let _ = found.push(e);
-                        }
+            self.win_at = None;
+            if let Err(e) = self.distances(end, left) {
+                // The evaluation is lost, as a frame is; the next one starts afresh.
+                self.pending = [0; K];
+                self.active = None;
+                self.pop();
+                return Err(e);
+            }
+            let active = self.active.map(|a| a.k);
+            for (k, &was_due) in due.iter().enumerate() {
+                if was_due && self.pending[k] == 0 && active != Some(k) {
+                    if let Some(e) = self.decide(k, end, time) {
+                        // At most one event per template per evaluation, and every template
+                        // decides before the next evaluation's events.
+                        let _ = found.push(e);
                     }
                 }
             }
+            if active.is_some() || self.pending[..count].iter().any(|&p| p != 0) {
+                // The budget stopped it.
+                return Ok(());
+            }
         }
-        Ok(self.compete(found, frame, false))
     }
 
-    /// End of stream: decide what is pending (SPRING candidates, held events) and release it.
-    /// The decision time of a SPRING candidate is the last frame's.
+    /// Drop the oldest queued evaluation.
+    fn pop(&mut self) {
+        if self.queue_len > 0 {
+            self.queue_head = ((usize::from(self.queue_head) + 1) % BACKLOG) as u8;
+            self.queue_len -= 1;
+        }
+        self.started = false;
+    }
+
+    /// End of stream: decide what is pending (evaluations a budget left queued, SPRING
+    /// candidates, held events) and release it, at the last frame's time. Call it until it
+    /// gives no event: each call finishes queued evaluations, without a budget, until one
+    /// decides an event (an evaluation error loses that evaluation, as in [`Matcher::feed`]).
     pub fn flush(&mut self) -> heapless::Vec<Event<'t>, K> {
         let mut found: heapless::Vec<Event<'t>, K> = heapless::Vec::new();
+        if self.next > 0 && self.cfg.metric == Metric::Emd {
+            let last = self.next - 1;
+            let time = self.time_of(last);
+            while self.queue_len > 0 && found.is_empty() {
+                let mut unlimited = u32::MAX;
+                let _ = self.evaluate(last, time, &mut unlimited, &mut found);
+            }
+        }
         if self.next > 0 && self.cfg.metric == Metric::Spring {
             let last = self.next - 1;
             let time = self.time_of(last);
@@ -840,21 +951,22 @@ impl<
         let _ = out.push(e);
     }
 
-    /// The pending scales of every template on the windows ending at `frame`, the smallest
-    /// distance of each template into `best`, until the budget is spent. Scales are the outer
-    /// loop so that templates of equal duration share one window's features and centroids; the
-    /// summed centroid bounds (template centroids cached) skip a template before its features
-    /// are even decoded.
-    fn distances(&mut self, frame: u64) -> Result<(), StreamError> {
+    /// The pending scales of every template on the windows ending at `end` (the current frame,
+    /// or an earlier one when the evaluation lags), the smallest distance of each template into
+    /// `best`, until the frame's work `left` is spent. Scales are the outer loop so that
+    /// templates of equal duration share one window's features and centroids; the summed
+    /// centroid bounds (template centroids cached) skip a template before its features are even
+    /// decoded.
+    fn distances(&mut self, end: u64, left: &mut u32) -> Result<(), StreamError> {
         let templates = self.templates;
         let count = templates.count();
         let n = self.joints;
-        // The frame's work left ([`MatcherConfig::budget`]); first the window the budget
-        // stopped last frame.
-        let mut left = self.cfg.budget.unwrap_or(u32::MAX);
-        if !self.advance(&mut left)? {
+        // First the window the budget stopped last frame.
+        if !self.advance(left)? {
             return Ok(());
         }
+        // The windows' end point, per joint: the boundary's samples, kept when it was queued.
+        let slot = usize::from(self.queue_head);
         // Whether `win_centroids` are those of the window in `win` (`win_at`); the window whose
         // motion is `win_motion` (computed from the simplifiers, before and without its
         // features: a window every template's gate rejects is never built).
@@ -867,19 +979,19 @@ impl<
                 if self.pending[k] & bit == 0 {
                     continue;
                 }
-                if left == 0 {
+                if *left == 0 {
                     self.stats.budget_stops += 1;
                     return Ok(());
                 }
                 self.pending[k] &= !bit;
-                if frame < self.tracks[k].quiet_until {
+                if end < self.tracks[k].quiet_until {
                     continue;
                 }
                 let len = window_frames(templates.frames(k), s);
-                if len > frame + 1 {
+                if len > end + 1 {
                     continue;
                 }
-                let start = frame + 1 - len;
+                let start = end + 1 - len;
                 self.stats.windows += 1;
                 if let Some(g) = self.cfg.motion_gate {
                     if motion_at != Some(start) {
@@ -889,16 +1001,20 @@ impl<
                                 let mut total = 0.0f32;
                                 let mut points = 0;
                                 for j in 0..n {
-                                    let (path, count) = self.simp[j].path_length(start)?;
+                                    let end = KeyPoint {
+                                        frame: end,
+                                        p: self.ends[slot].1[j],
+                                    };
+                                    let (path, count) = self.simp[j].path_length_to(start, &end)?;
                                     total += self.weights[j] * path;
                                     points += count;
                                 }
-                                left = left.saturating_sub(MOTION_WORK * points as u32);
+                                *left = left.saturating_sub(MOTION_WORK * points as u32);
                                 total
                             }
                             // Batch features are not the simplifiers': their own motion.
                             FeatureMode::Batch => {
-                                if self.build_window(start, frame, &mut left)? {
+                                if self.build_window(start, end, left)? {
                                     centroids_ready = false;
                                 }
                                 motion(&self.win[..n], &self.win_len[..n], &self.weights[..n])
@@ -912,7 +1028,7 @@ impl<
                         continue;
                     }
                 }
-                if self.build_window(start, frame, &mut left)? {
+                if self.build_window(start, end, left)? {
                     centroids_ready = false;
                 }
                 // The window's centroids, once a template of its length passes the gate.
@@ -922,7 +1038,7 @@ impl<
                             Centroid::of(&self.win[j][..self.win_len[j]], &self.grounds[j]);
                     }
                     centroids_ready = true;
-                    left = left.saturating_sub(
+                    *left = left.saturating_sub(
                         CENTROID_WORK * self.win_len[..n].iter().sum::<usize>() as u32,
                     );
                 }
@@ -943,7 +1059,7 @@ impl<
                         None => {
                             let set = &self.win[j][..self.win_len[j]];
                             self.win_centroids[j].add_circle(set, &self.grounds[j]);
-                            left = left.saturating_sub(CENTROID_WORK * set.len() as u32);
+                            *left = left.saturating_sub(CENTROID_WORK * set.len() as u32);
                             self.win_centroids[j].bound(tc).unwrap_or(0.0)
                         }
                     };
@@ -954,7 +1070,7 @@ impl<
                     continue;
                 }
                 self.load_template(k)?;
-                left = left
+                *left = left
                     .saturating_sub(TEMPLATE_WORK * self.tpl_len[..n].iter().sum::<usize>() as u32);
                 // Second bound, now that the template is decoded: time alone (the ground
                 // distance is at least lambda |dt|). It prunes most of what the centroids let
@@ -969,7 +1085,11 @@ impl<
                         &self.tpl[j][..self.tpl_len[j]],
                         self.grounds[j].lambda,
                     );
-                    *l = crate::float::max(*l, t);
+                    // With the channels' centroid distance (Minkowski): at least both bounds.
+                    let both = self.win_centroids[j]
+                        .bound_with_time(&self.tpl_centroids[k][j], t)
+                        .unwrap_or(t);
+                    *l = crate::float::max(*l, crate::float::max(t, both));
                     lb += self.weights[j] * *l;
                 }
                 if lb > bound {
@@ -980,7 +1100,7 @@ impl<
                     core::array::from_fn(|j| &self.win[j][..self.win_len[j]]);
                 let tpl: [&[Feature]; J] =
                     core::array::from_fn(|j| &self.tpl[j][..self.tpl_len[j]]);
-                let window = (self.time_of(start), self.time_of(frame), s);
+                let window = (self.time_of(start), self.time_of(end), s);
                 let started = JointSum::start(
                     &win[..n],
                     &tpl[..n],
@@ -999,7 +1119,7 @@ impl<
                             sum,
                             lower,
                         });
-                        if !self.advance(&mut left)? {
+                        if !self.advance(left)? {
                             return Ok(());
                         }
                     }
@@ -1077,10 +1197,10 @@ impl<
         }
     }
 
-    /// Template `k`'s distance curve after this evaluation: an event if it just had a minimum
-    /// below the threshold.
-    fn decide(&mut self, k: usize, frame: u64, time: Instant) -> Option<Event<'t>> {
-        if frame < self.tracks[k].quiet_until {
+    /// Template `k`'s distance curve after the evaluation of the windows ending at `end`: an
+    /// event if it just had a minimum below the threshold, decided at `time`.
+    fn decide(&mut self, k: usize, end: u64, time: Instant) -> Option<Event<'t>> {
+        if end < self.tracks[k].quiet_until {
             self.tracks[k] = Track {
                 quiet_until: self.tracks[k].quiet_until,
                 ..IDLE
@@ -1099,7 +1219,7 @@ impl<
         if t.d1 < threshold && t.d1 <= t.d2 && t.d1 < d0 {
             let refractory = self.cfg.refractory.unwrap_or(templates.frames(k) / 2);
             self.tracks[k] = Track {
-                quiet_until: frame + u64::from(refractory) + 1,
+                quiet_until: end + u64::from(refractory) + 1,
                 ..IDLE
             };
             self.stats.events += 1;
@@ -1129,13 +1249,20 @@ impl<
     }
 
     /// Window features of every joint for `[start, now]` into the window scratch.
-    fn window_features(&mut self, start: u64, now: u64) -> Result<(), StreamError> {
+    fn window_features(&mut self, start: u64, end: u64) -> Result<(), StreamError> {
+        let slot = usize::from(self.queue_head);
         for j in 0..self.joints {
             self.win_len[j] = match self.cfg.mode {
-                FeatureMode::Incremental => self.simp[j].window(start, &mut self.win[j])?,
+                FeatureMode::Incremental => {
+                    let end = KeyPoint {
+                        frame: end,
+                        p: self.ends[slot].1[j],
+                    };
+                    self.simp[j].window_to(start, &end, &mut self.win[j])?
+                }
                 FeatureMode::Batch => {
-                    let len = (now - start + 1) as usize;
-                    for (i, f) in (start..=now).enumerate() {
+                    let len = (end - start + 1) as usize;
+                    for (i, f) in (start..=end).enumerate() {
                         self.batch[i] = self.raw[(f % R as u64) as usize][j];
                     }
                     let eps = crate::float::sqrtf(self.eps2);
@@ -1195,6 +1322,13 @@ fn overlaps(a: (i64, i64), b: (i64, i64), share: f32) -> bool {
     }
     let shorter = (a.1 - a.0).min(b.1 - b.0).max(1);
     inter as f64 >= f64::from(share) * shorter as f64
+}
+
+/// The most frames an evaluation may finish after the frame its windows end at, with a
+/// budget: [`BACKLOG`] hops (the span of the queue). The rings of times and samples hold the
+/// longest window plus this.
+pub fn max_lag(hop: u32) -> u64 {
+    BACKLOG as u64 * u64::from(hop)
 }
 
 /// Frames of the window for a template of `frames` frames at scale `s`: `round(s (frames - 1)) + 1`,
@@ -1499,61 +1633,73 @@ mod tests {
         }
     }
 
-    /// The most EMD work one frame did, and the stats, over the test stream.
-    fn busiest_frame(t: &Owned, cfg: MatcherConfig) -> (u64, MatcherStats) {
+    /// The most EMD work one frame did, the stats, and every event (with the frame that decided
+    /// it), over the test stream.
+    fn budgeted_run(t: &Owned, cfg: MatcherConfig) -> (u64, MatcherStats, Vec<(Event<'_>, u64)>) {
         let mut m = Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(t, cfg).unwrap();
         let (mut before, mut most) = (0, 0);
+        let mut events = Vec::new();
         for (i, f) in stream().iter().enumerate() {
-            m.feed(Instant::from_millis(i as i64 * 10), f).unwrap();
+            for e in m.feed(Instant::from_millis(i as i64 * 10), f).unwrap() {
+                events.push((e, i as u64));
+            }
             let work = m.stats().emd_work;
             most = most.max(work - before);
             before = work;
         }
-        (most, m.stats())
+        let last = stream().len() as u64;
+        events.extend(m.flush().into_iter().map(|e| (e, last)));
+        (most, m.stats(), events)
     }
 
     #[test]
-    fn a_budget_bounds_the_work_of_a_frame_and_keeps_the_gestures() {
+    fn a_budget_bounds_the_work_of_a_frame_and_only_delays_the_events() {
         let t = templates();
-        let open = events_of(&t, MatcherConfig::default());
-        let (open_most, open_stats) = busiest_frame(&t, MatcherConfig::default());
-        // A budget no frame reaches changes nothing.
-        let loose = MatcherConfig {
-            budget: Some(u32::MAX / 2),
-            ..MatcherConfig::default()
-        };
-        assert_eq!(open, events_of(&t, loose));
-        // The largest single step: an EMD's set-up at 64 points a side.
-        let step = 3 * 64 * 64 + 2 * 64;
-        // Budgets of a third and a half of the busiest unlimited frame.
-        for budget in [open_most / 3, open_most / 2] {
-            let budget = budget as u32;
-            let cfg = MatcherConfig {
-                budget: Some(budget),
+        for hop in [4u32, 8] {
+            let open_cfg = MatcherConfig {
+                hop,
                 ..MatcherConfig::default()
             };
-            let (most, st) = busiest_frame(&t, cfg);
-            assert!(
-                most <= u64::from(budget) + step,
-                "budget {budget}: {most} {st:?}"
-            );
-            assert!(
-                most < open_most,
-                "budget {budget}: {most} against {open_most}"
-            );
-            assert!(st.budget_stops > 0, "budget {budget}: {st:?}");
-            // The same gestures fire, their windows ending within a few frames of the
-            // unlimited matcher's (evaluations are stretched over frames, so curves are
-            // sampled at other frames).
-            let limited = events_of(&t, cfg);
-            assert_eq!(limited.len(), open.len(), "budget {budget}: {limited:?}");
-            for (a, b) in open.iter().zip(&limited) {
-                assert_eq!(a.0, b.0);
-                assert!(a.1.abs_diff(b.1) <= 12, "budget {budget}: {a:?} {b:?}");
-                assert!(b.2 < 1.0);
+            let (open_most, open_stats, open) = budgeted_run(&t, open_cfg);
+            assert!(!open.is_empty());
+            assert_eq!(open_stats.budget_stops, 0);
+            assert_eq!(open_stats.max_lag, 0);
+            // A budget no frame reaches changes nothing.
+            let loose = MatcherConfig {
+                budget: Some(u32::MAX / 2),
+                ..open_cfg
+            };
+            assert_eq!(open, budgeted_run(&t, loose).2);
+            // The largest single step: an EMD's set-up at 64 points a side.
+            let step = 3 * 64 * 64 + 2 * 64;
+            // Budgets of a third and a half of the busiest unlimited frame.
+            for budget in [open_most / 3, open_most / 2] {
+                let budget = budget as u32;
+                let cfg = MatcherConfig {
+                    budget: Some(budget),
+                    ..open_cfg
+                };
+                let (most, st, limited) = budgeted_run(&t, cfg);
+                let at = format!("hop {hop}, budget {budget}: {st:?}");
+                assert!(most <= u64::from(budget) + step, "{at}: {most}");
+                assert!(most < open_most, "{at}: {most} against {open_most}");
+                assert!(st.budget_stops > 0 && st.max_lag > 0, "{at}");
+                assert_eq!(st.dropped_evaluations, 0, "{at}");
+                // Every evaluation is made, on the same windows: the same events, bit for bit,
+                // decided later (evaluations carried over frames queue the boundaries that
+                // arrive meanwhile, with their samples).
+                assert_eq!(limited.len(), open.len(), "{at}: {limited:?}");
+                for ((a, fa), (b, fb)) in open.iter().zip(&limited) {
+                    let decided = Event {
+                        decided_at: a.decided_at,
+                        ..*b
+                    };
+                    assert_eq!(*a, decided, "{at}");
+                    assert!(fb >= fa && fb - fa <= st.max_lag, "{at}: {fa} {fb}");
+                    assert!(b.decided_at >= a.decided_at);
+                }
             }
         }
-        assert_eq!(open_stats.budget_stops, 0);
         let cfg = MatcherConfig {
             budget: Some(0),
             ..MatcherConfig::default()
@@ -1565,51 +1711,19 @@ mod tests {
     }
 
     #[test]
-    fn an_evaluation_carried_past_a_boundary_is_followed_at_once() {
+    fn a_budget_too_small_for_the_stream_drops_whole_evaluations() {
         let t = templates();
-        let (open_most, _) = busiest_frame(&t, MatcherConfig::default());
-        let hop = 4u64;
         let cfg = MatcherConfig {
-            hop: hop as u32,
-            budget: Some((open_most / 8).max(1) as u32),
+            budget: Some(1),
             ..MatcherConfig::default()
         };
-        let mut m = Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(&t, cfg).unwrap();
-        // Each evaluation's first and last frames (it starts when `next_due` moves).
-        let mut runs: Vec<(u64, u64)> = Vec::new();
-        let mut under_way = None;
-        for (i, f) in stream().iter().enumerate() {
-            let frame = i as u64;
-            let due = m.next_due;
-            m.feed(Instant::from_millis(i as i64 * 10), f).unwrap();
-            if m.next_due != due {
-                assert!(
-                    under_way.is_none(),
-                    "frame {frame}: two evaluations at once"
-                );
-                under_way = Some(frame);
-            }
-            let idle = m.active.is_none() && m.pending.iter().all(|&p| p == 0);
-            if idle {
-                if let Some(s) = under_way.take() {
-                    runs.push((s, frame));
-                }
-            }
+        let (_, st, events) = budgeted_run(&t, cfg);
+        assert!(st.dropped_evaluations > 0, "{st:?}");
+        // The queue bounds how late a decision comes; whatever fires still is below its
+        // threshold, on a window that ends before its decision.
+        for (e, _) in &events {
+            assert!(e.ratio < 1.0 && e.window_end <= e.decided_at, "{e:?}");
         }
-        // The next one starts at the boundary after the last one's start, or the frame after
-        // the last one finished if that is later: no boundary's sample is skipped.
-        for w in runs.windows(2) {
-            let ((s, e), (next, _)) = (w[0], w[1]);
-            assert_eq!(next, ((s / hop + 1) * hop).max(e + 1), "{w:?}");
-        }
-        let carried = runs
-            .iter()
-            .filter(|(s, e)| *e >= (s / hop + 1) * hop)
-            .count();
-        assert!(
-            carried > 0,
-            "no evaluation was carried past a boundary: {runs:?}"
-        );
     }
 
     #[test]

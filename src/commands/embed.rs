@@ -58,8 +58,10 @@ use crate::spotting::{Template, TemplateSet};
 
 /// Joints of the firmware's matcher.
 pub const FW_JOINTS: usize = 6;
-/// Frames of its window ring (the longest template at the largest scale).
-pub const FW_WINDOW: usize = 256;
+/// Frames of its window ring: the longest window (256 frames, the longest template at the
+/// largest scale), plus the frames a budgeted evaluation may lag
+/// ([`morphmatch_core::matcher::max_lag`], 4 hops: 32 frames, for hops up to 8).
+pub const FW_WINDOW: usize = 256 + 32;
 /// Key points per joint in a window or template.
 pub const FW_POINTS: usize = 32;
 /// Templates.

@@ -287,6 +287,13 @@ pub fn run(a: &SpotArgs) -> Result<u8, Error> {
             out.rejected
         );
     }
+    if cfg.budget.is_some() {
+        let st = out.stats;
+        eprintln!(
+            "morphmatch: {file}: budget {}: {} frames carried an evaluation on, decisions up to {} frames late, {} evaluations dropped",
+            a.matching.budget, st.budget_stops, st.max_lag, st.dropped_evaluations
+        );
+    }
     Ok(if out.events.is_empty() {
         EXIT_NOT_FOUND
     } else {

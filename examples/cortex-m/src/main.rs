@@ -36,8 +36,10 @@ use inputs::{Expected, ExpectedEvents, Stream};
 
 /// Joints of the matcher (`morphmatch embed` checks a stream against the same capacities).
 const JOINTS: usize = 6;
-/// Frames of the window ring: the longest template at the largest scale.
-const WINDOW: usize = 256;
+/// Frames of the window ring: the longest window (256 frames; the longest template at the
+/// largest scale), plus the frames a budgeted evaluation may lag (the core's `max_lag`, 4 hops:
+/// 32 frames, for hops up to 8).
+const WINDOW: usize = 256 + 32;
 /// Key points per joint in a window or template.
 const POINTS: usize = 32;
 /// Templates.

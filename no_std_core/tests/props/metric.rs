@@ -225,6 +225,51 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// The matcher's combined bound (`Centroid::bound_with_time`: the channels' centroid
+    /// distance with the time bound, by Minkowski) is at least both bounds it combines, and at
+    /// most the EMD and the LP optimum: linear sets, and angles spread or straddling +-180.
+    #[test]
+    fn the_combined_bound_is_at_least_both_and_at_most_the_emd(
+        (g, mut a, mut b) in prop_oneof![
+            pair(),
+            (gen::lambda(), gen::size(), gen::size(), prop_oneof![Just(Coords::Straddle), Just(Coords::Spread)])
+                .prop_flat_map(|(l, n, m, c)| (
+                    Just(Ground { lambda: l, kind: JointKind::Angle }),
+                    gen::set_with(n, JointKind::Angle, c, Masses::Random),
+                    gen::set_with(m, JointKind::Angle, c, Masses::Segments),
+                )),
+        ]
+    ) {
+        use morphmatch_core::distance::{time_bound, Centroid};
+        a.sort_by(|x, y| x.t.total_cmp(&y.t));
+        b.sort_by(|x, y| x.t.total_cmp(&y.t));
+        let (ca, cb) = (Centroid::with_circle(&a, &g), Centroid::with_circle(&b, &g));
+        let t = time_bound(&a, &b, g.lambda);
+        let both = ca.bound_with_time(&cb, t);
+        prop_assert!(both.is_some());
+        let both = both.unwrap();
+        prop_assert!(both.is_finite() && both >= 0.0, "{both}");
+        let c = ca.bound(&cb).unwrap();
+        // Both parts and the norm carry a relative margin of 1e-5 (a bound must not exceed the
+        // f32 EMD by rounding).
+        let slack = |v: f32| 5e-5 * f64::from(v).abs() + 1e-6;
+        prop_assert!(f64::from(both) + slack(t) >= f64::from(t), "combined {both} < time {t}");
+        // On circles the combined bound leaves the time out of the centroids: compare the
+        // plain case only, where both use the plain means.
+        if g.kind == JointKind::Linear {
+            prop_assert!(f64::from(both) + slack(c) >= f64::from(c), "combined {both} < centroid {c}");
+        }
+        let both = f64::from(both);
+        let d = f64::from(emd(&a, &b, &g)?);
+        prop_assert!(both <= d + tol(d), "combined bound {both} > EMD {d}");
+        let lp = lp_emd(&a, &b, g.lambda, g.kind).cost;
+        prop_assert!(both <= lp + tol(lp), "combined bound {both} > LP optimum {lp}");
+    }
+}
+
 #[test]
 fn time_bound_of_bad_input_is_zero() {
     use morphmatch_core::distance::time_bound;

@@ -45,9 +45,11 @@
 //!
 //! With [`MatcherConfig::budget`] B, a frame's evaluation stops once its work reaches B (EMD
 //! cost-matrix cells, plus a charge per key point for window features): the rest carries on
-//! over the next frames, an EMD under way resuming at its next pivot on the same window, so a
-//! frame costs at most the ingest plus B plus one step; the price is later decisions, and fewer
-//! samples of the distance curves when every frame is busy.
+//! over the next frames, an EMD under way resuming at its next pivot on the same window, and
+//! the hop boundaries that arrive meanwhile wait in a queue with their samples, each evaluated
+//! later on exactly the windows it would have had. A frame costs at most the ingest plus B plus
+//! one step; the price is later decisions (by at most [`max_lag`] frames), and dropped samples
+//! of the distance curves only when the stream's work stays above the budget.
 //!
 //! # Memory and panics
 //!
@@ -231,17 +233,20 @@ pub struct MatcherConfig {
     /// The work one frame may spend on evaluation (at least 1), in EMD cost-matrix cells
     /// ([`EmdSolver::work`]: the cost matrix and starting basis of a solve, the cells each
     /// pivot prices), with a charge per key point for window features, centroids and template
-    /// decoding. An evaluation the budget stops carries on at the next frame, down to the
-    /// pivots of one EMD: a window's joint sum half done is finished on the same window (its
-    /// features stay in the scratch and the solver keeps its basis, so its distance is the one
-    /// an unlimited frame computes, bit for bit), the template windows not started yet are taken
-    /// on that frame's windows, and a template's curve gets its value (and may fire) when its
-    /// last scale is done. The next evaluation starts at the next hop boundary, or, when the last
-    /// one finished at or after that boundary, at the frame after it finished (the windows then
-    /// end there): the distance curves keep as many samples as the budget allows. A frame then
-    /// spends at most the budget plus one step (an EMD's set-up, about `3 P²` cells, or one
-    /// pivot): for a real-time part, at the price of later decisions when many windows pass the
-    /// bounds at once. `None`: each evaluation is done within its frame.
+    /// decoding. An evaluation the budget stops carries on at the next frames, down to the
+    /// pivots of one EMD (the solver keeps its basis). The hop boundaries that arrive meanwhile
+    /// are queued with their frames' samples (up to [`BACKLOG`], the one under way included),
+    /// and each is evaluated in turn on the windows that end there, with the features those
+    /// windows had at that frame ([`Incremental::window_to`]): every distance is the one an
+    /// unlimited matcher computes, bit for bit, and so are the events, only decided later
+    /// (their `decided_at`). When the budget is short of the stream's work: a queued boundary
+    /// more than a hop late gives way to the next one, a full queue drops the new boundary, and
+    /// an evaluation not finished [`max_lag`] frames after its boundary is dropped (the rings
+    /// hold no more: the window ring `W` must hold the longest window plus [`max_lag`]);
+    /// all are counted in [`MatcherStats::dropped_evaluations`], and the curves then miss
+    /// those samples. A frame spends at most the budget plus one step (an EMD's set-up, about
+    /// `3 P²` cells, or one pivot): for a real-time part, at the price of later decisions.
+    /// `None`: each evaluation is done within its frame.
     pub budget: Option<u32>,
 }
 

@@ -118,8 +118,10 @@ pub struct MatchArgs {
     /// A unit is an EMD cost-matrix cell (set-up or pricing), with a charge per key point for
     /// window features. An evaluation the budget stops carries on at the next frames, down to
     /// one EMD's pivots, so no frame costs much more than N units: for a real-time part (the
-    /// Cortex-M4F example runs with 5,000 and hop 4, about 40 instructions a unit there).
-    /// Events may then be decided some frames later, and missed when every frame is busy.
+    /// Cortex-M4F example runs with 1,800 and hop 4, about 40 instructions a unit there). Hop
+    /// boundaries that arrive meanwhile are queued and evaluated later on the same windows, so
+    /// the events are an unlimited matcher's, decided up to 4 hops later; when the stream's
+    /// work stays above the budget, evaluations are dropped (counted on stderr).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub budget: u32,
 }

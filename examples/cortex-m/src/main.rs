@@ -170,6 +170,8 @@ fn run() -> Result<bool, ()> {
         build_stack = build_stack.max(stack_high_water());
         paint_stack();
         check.start(want);
+        // The recording's costliest frame: its cost (ticks), number and windows.
+        let mut worst = (0u32, 0, 0);
         for i in 0..rec.frames {
             let time = match rec.frame(i, &mut frame) {
                 Ok(t) => t,
@@ -185,7 +187,11 @@ fn run() -> Result<bool, ()> {
             let Some(slot) = costs.get_mut(logged) else {
                 fail!("more than {} frames", MAX_FRAMES);
             };
-            *slot = (t0.wrapping_sub(t1) & SYST_MASK) | if evaluates { EVALUATES } else { 0 };
+            let ticks = t0.wrapping_sub(t1) & SYST_MASK;
+            if ticks > worst.0 {
+                worst = (ticks, i, m.stats().windows - before);
+            }
+            *slot = ticks | if evaluates { EVALUATES } else { 0 };
             logged += 1;
             match fed {
                 Ok(n) => {
@@ -207,6 +213,12 @@ fn run() -> Result<bool, ()> {
                 check.event(e, &mut expected)?;
             }
         }
+        hprintln!(
+            "  costliest frame {}: {} instructions, {} template windows",
+            worst.1,
+            to_instructions(worst.0),
+            worst.2
+        );
         frames_stack = frames_stack.max(stack_high_water());
         windows += m.stats().windows;
         abandoned += m.stats().abandoned;

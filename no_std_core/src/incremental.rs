@@ -297,9 +297,10 @@ impl<const P: usize> Incremental<P> {
     /// before it, and the next vertex (the next key before the end point `cur`, or `cur`).
     fn interpolate(&self, lo: usize, frame: u64, cur: KeyPoint) -> Sample {
         let a = self.key(lo);
-        let b = match lo + 1 < self.len {
-            true if self.key(lo + 1).frame < cur.frame => self.key(lo + 1),
-            _ => cur,
+        let b = if lo + 1 < self.len && self.key(lo + 1).frame < cur.frame {
+            self.key(lo + 1)
+        } else {
+            cur
         };
         if a.frame == frame || b.frame == a.frame {
             return a.p;

@@ -692,7 +692,7 @@ impl<
                 self.enqueue(frame);
             }
             let mut left = self.cfg.budget.unwrap_or(u32::MAX);
-            self.evaluate(frame, time, &mut left, &mut found)?;
+            self.evaluate(frame, time, &mut left, true, &mut found)?;
         }
         Ok(self.compete(found, frame, false))
     }
@@ -713,14 +713,16 @@ impl<
     }
 
     /// Work through the queued evaluations, the oldest first, while `left` lasts; decide each
-    /// template whose windows are done (decided at `frame`, `time`). Not inlined: `feed` and
-    /// `flush` share one copy (8 kB of the firmware's flash).
-    #[inline(never)]
+    /// template whose windows are done (decided at `frame`, `time`).
+    ///
+    /// `live`: frames are still coming, so a boundary more than a hop late gives way to the next
+    /// (at the end of the stream every queued one is finished).
     fn evaluate(
         &mut self,
         frame: u64,
         time: Instant,
         left: &mut u32,
+        live: bool,
         found: &mut heapless::Vec<Event<'t>, K>,
     ) -> Result<(), StreamError> {
         let count = self.templates.count();
@@ -754,7 +756,8 @@ impl<
                 // hop late gives way to the next queued one, so that the evaluation started is
                 // fresh enough to finish within `max_lag` rather than be dropped half done.
                 let slack = u64::from(self.cfg.hop);
-                while self.queue_len > 1
+                while live
+                    && self.queue_len > 1
                     && frame - self.ends[usize::from(self.queue_head)].0 > slack
                 {
                     self.pop();
@@ -819,7 +822,7 @@ impl<
             let time = self.time_of(last);
             while self.queue_len > 0 && found.is_empty() {
                 let mut unlimited = u32::MAX;
-                let _ = self.evaluate(last, time, &mut unlimited, &mut found);
+                let _ = self.evaluate(last, time, &mut unlimited, false, &mut found);
             }
         }
         if self.next > 0 && self.cfg.metric == Metric::Spring {
@@ -1724,6 +1727,7 @@ mod tests {
         };
         let (_, st, events) = budgeted_run(&t, cfg);
         assert!(st.dropped_evaluations > 0, "{st:?}");
+        assert!(st.max_lag <= max_lag(1), "{st:?}");
         // The queue bounds how late a decision comes; whatever fires still is below its
         // threshold, on a window that ends before its decision.
         for (e, _) in &events {
@@ -1783,6 +1787,21 @@ mod tests {
                 ..
             })
         ));
+        // With a budget the ring also holds the lag of max_lag(hop) frames (4 at hop 1).
+        assert!(Matcher::<'_, Owned, 2, 50, 64, 2>::new(&t, MatcherConfig::default()).is_ok());
+        let budgeted = MatcherConfig {
+            budget: Some(100),
+            ..MatcherConfig::default()
+        };
+        assert_eq!(max_lag(1), 4);
+        assert!(matches!(
+            Matcher::<'_, Owned, 2, 53, 64, 2>::new(&t, budgeted),
+            Err(StreamError::CapacityExceeded {
+                what: Capacity::Frames,
+                capacity: 53
+            })
+        ));
+        assert!(Matcher::<'_, Owned, 2, 54, 64, 2>::new(&t, budgeted).is_ok());
         let batch = MatcherConfig {
             mode: FeatureMode::Batch,
             ..MatcherConfig::default()

@@ -200,15 +200,21 @@ impl Centroid {
         self.circle_ready = true;
     }
 
+    /// Whether no channel difference of the two sets can wrap (always for linear sets), as
+    /// their means and spreads show: then the plain means bound the EMD.
+    fn plain_with(&self, other: &Centroid) -> bool {
+        !self.angle || {
+            let reach = self.spread + other.spread;
+            (0..3).all(|k| (self.mean[k] - other.mean[k]).abs() + reach < NO_WRAP)
+        }
+    }
+
     /// The lower bound between two centroids under the same ground: by the plain means where no
     /// difference of the pair can wrap (always for linear sets), else on circles; `None` when
     /// that needs circles one of them has not got ([`Centroid::add_circle`]). NaN from
     /// non-finite input gives 0, which is always a valid bound.
     pub fn bound(&self, other: &Centroid) -> Option<f32> {
-        let plain = !self.angle || {
-            let reach = self.spread + other.spread;
-            (0..3).all(|k| (self.mean[k] - other.mean[k]).abs() + reach < NO_WRAP)
-        };
+        let plain = self.plain_with(other);
         if plain {
             return Some(euclidean(&self.mean, &other.mean, 0.0));
         }
@@ -230,10 +236,7 @@ impl Centroid {
     /// the second at least `time` (the 1-D transport of the time marginals is the cheapest of
     /// all flows). `None` when circles are needed and missing, as for [`Centroid::bound`].
     pub fn bound_with_time(&self, other: &Centroid, time: f32) -> Option<f32> {
-        let plain = !self.angle || {
-            let reach = self.spread + other.spread;
-            (0..3).all(|k| (self.mean[k] - other.mean[k]).abs() + reach < NO_WRAP)
-        };
+        let plain = self.plain_with(other);
         let space = if plain {
             euclidean(&self.mean[..3], &other.mean[..3], 0.0)
         } else if self.circle_ready && other.circle_ready {

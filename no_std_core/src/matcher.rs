@@ -727,9 +727,7 @@ impl<
     ) -> Result<(), StreamError> {
         let count = self.templates.count();
         loop {
-            if self.started
-                && frame - self.ends[usize::from(self.queue_head)].0 > max_lag(self.cfg.hop)
-            {
+            if self.started && frame - self.queued_end() > max_lag(self.cfg.hop) {
                 // Too late: the rest of this evaluation is dropped, its templates not decided
                 // yet keep their curves without this sample.
                 self.pending = [0; K];
@@ -742,7 +740,7 @@ impl<
             let idle = self.active.is_none() && self.pending[..count].iter().all(|&p| p == 0);
             if idle {
                 if self.started {
-                    let end = self.ends[usize::from(self.queue_head)].0;
+                    let end = self.queued_end();
                     self.stats.max_lag = self.stats.max_lag.max(frame - end);
                     self.pop();
                 }
@@ -756,10 +754,7 @@ impl<
                 // hop late gives way to the next queued one, so that the evaluation started is
                 // fresh enough to finish within `max_lag` rather than be dropped half done.
                 let slack = u64::from(self.cfg.hop);
-                while live
-                    && self.queue_len > 1
-                    && frame - self.ends[usize::from(self.queue_head)].0 > slack
-                {
+                while live && self.queue_len > 1 && frame - self.queued_end() > slack {
                     self.pop();
                     self.stats.dropped_evaluations += 1;
                 }
@@ -772,7 +767,7 @@ impl<
                 }
                 self.started = true;
             }
-            let end = self.ends[usize::from(self.queue_head)].0;
+            let end = self.queued_end();
             // The templates this step works on; those whose last window is done are decided.
             let active = self.active.map(|a| a.k);
             let due: [bool; K] =
@@ -800,6 +795,11 @@ impl<
                 return Ok(());
             }
         }
+    }
+
+    /// The frame the oldest queued evaluation's windows end at.
+    fn queued_end(&self) -> u64 {
+        self.ends[usize::from(self.queue_head)].0
     }
 
     /// Drop the oldest queued evaluation.
@@ -1256,7 +1256,8 @@ impl<
         None
     }
 
-    /// Window features of every joint for `[start, now]` into the window scratch.
+    /// Window features of every joint for `[start, end]` (`end` the queued evaluation's) into the
+    /// window scratch.
     fn window_features(&mut self, start: u64, end: u64) -> Result<(), StreamError> {
         let slot = usize::from(self.queue_head);
         for j in 0..self.joints {

@@ -271,50 +271,40 @@ fn euclidean(a: &[f32], b: &[f32], slack: f32) -> f32 {
 /// costs at least that much). Sets are sorted by `t`, as features are (unsorted sets give a
 /// number that is no bound); O(n + m). Non-finite or massless input gives 0, always valid.
 pub fn time_bound(a: &[Feature], b: &[Feature], lambda: f32) -> f32 {
-    // Total masses and the finiteness of the times, in one pass a set.
-    let summary = |s: &[Feature]| {
-        let mut total = 0.0f32;
-        let mut finite = true;
-        for f in s {
-            total += f.m;
-            finite &= f.t.is_finite();
-        }
-        (total, finite)
-    };
-    let ((ta, fin_a), (tb, fin_b)) = (summary(a), summary(b));
-    if !(fin_a
-        && fin_b
-        && ta > 0.0
-        && tb > 0.0
-        && ta.is_finite()
-        && tb.is_finite()
-        && lambda.is_finite())
-    {
+    let total = |s: &[Feature]| s.iter().map(|f| f.m).sum::<f32>();
+    let (ta, tb) = (total(a), total(b));
+    if !(ta > 0.0 && tb > 0.0 && ta.is_finite() && tb.is_finite() && lambda.is_finite()) {
         return 0.0;
     }
-    // Merge the two time lists: between consecutive times the cumulative masses differ by
-    // |fa - fb|. Both sets are non-empty here (positive totals).
+    let (ia, ib) = (1.0 / ta, 1.0 / tb);
+    // Merge the two time lists, one point at a time: between consecutive times the cumulative
+    // masses differ by `diff`. Points at equal times close an interval of length 0. A time
+    // that is not finite makes the area NaN or infinite (every point's time enters it), so 0.
     let (mut i, mut j) = (0, 0);
-    let (mut fa, mut fb) = (0.0f32, 0.0f32);
+    let mut diff = 0.0f32;
     let mut t = crate::float::min(a[0].t, b[0].t);
     let mut area = 0.0f32;
-    loop {
-        while i < a.len() && a[i].t <= t {
-            fa += a[i].m / ta;
+    while let (Some(x), Some(y)) = (a.get(i), b.get(j)) {
+        let (next, dm) = if x.t <= y.t {
             i += 1;
-        }
-        while j < b.len() && b[j].t <= t {
-            fb += b[j].m / tb;
+            (x.t, x.m * ia)
+        } else {
             j += 1;
-        }
-        let next = match (a.get(i), b.get(j)) {
-            (Some(x), Some(y)) => crate::float::min(x.t, y.t),
-            (Some(x), None) => x.t,
-            (None, Some(y)) => y.t,
-            (None, None) => break,
+            (y.t, -(y.m * ib))
         };
-        area += (fa - fb).abs() * (next - t);
+        area += diff.abs() * (next - t);
         t = next;
+        diff += dm;
+    }
+    // One list is done: the other's points close the rest.
+    for (f, w) in a[i..]
+        .iter()
+        .map(|f| (f, ia))
+        .chain(b[j..].iter().map(|f| (f, -ib)))
+    {
+        area += diff.abs() * (f.t - t);
+        t = f.t;
+        diff += f.m * w;
     }
     let v = lambda * area * (1.0 - 1e-5);
     if v.is_finite() && v > 0.0 {

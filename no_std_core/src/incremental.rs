@@ -314,8 +314,7 @@ impl<const P: usize> Incremental<P> {
     }
 
     /// The checks of a window `[start, end]` (as [`Incremental::window_to`]'s errors), and the
-    /// last stored key at or before `start`. The walk back passes only the keys since `start`,
-    /// not the whole ring.
+    /// last stored key at or before `start`, found by bisection (O(log P)).
     fn reach(&self, start: u64, end: &KeyPoint) -> Result<usize, StreamError> {
         let cur = self.current.ok_or(StreamError::NotEnoughFrames)?;
         if end.frame > cur {
@@ -332,10 +331,16 @@ impl<const P: usize> Incremental<P> {
         if start < first || start >= end.frame {
             return Err(StreamError::NotEnoughFrames);
         }
-        // Key 0 is at or before `start`, by the checks above.
-        let mut lo = self.len - 1;
-        while lo > 0 && self.key(lo).frame > start {
-            lo -= 1;
+        // Key 0 is at or before `start`, by the checks above: bisect for the last such key
+        // (`lo` at or before `start`, `hi` after it or past the end).
+        let (mut lo, mut hi) = (0, self.len);
+        while hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            if self.key_frames[(self.head + mid) % P] <= start {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
         }
         Ok(lo)
     }

@@ -138,6 +138,8 @@ impl Centroid {
             ..Centroid::default()
         };
         let mut total = 0.0f32;
+        let mut lo = [f32::INFINITY; 3];
+        let mut hi = [f32::NEG_INFINITY; 3];
         for f in set {
             let m = f.m;
             total += m;
@@ -145,6 +147,10 @@ impl Centroid {
             c.mean[1] += m * f.p[1];
             c.mean[2] += m * f.p[2];
             c.mean[3] += m * g.lambda * f.t;
+            for k in 0..3 {
+                lo[k] = if f.p[k] < lo[k] { f.p[k] } else { lo[k] };
+                hi[k] = if f.p[k] > hi[k] { f.p[k] } else { hi[k] };
+            }
         }
         if !(total > 0.0 && total.is_finite()) {
             c.mean = [0.0; 4];
@@ -152,9 +158,13 @@ impl Centroid {
         }
         c.mean.iter_mut().for_each(|v| *v /= total);
         if c.angle {
-            for f in set {
-                for (x, mean) in f.p.iter().zip(&c.mean[..3]) {
-                    let d = (x - mean).abs();
+            // The largest `|x - mean|` of the set's channels. A rounded difference is monotone
+            // in `x`, so the largest sits at a channel's least or greatest value: the same
+            // number as a pass over every point. A point that is not finite makes the mean NaN
+            // or infinite, and so the spread.
+            for k in 0..3 {
+                for x in [lo[k], hi[k]] {
+                    let d = (x - c.mean[k]).abs();
                     c.spread = if d > c.spread || d.is_nan() {
                         d
                     } else {
@@ -677,6 +687,40 @@ mod tests {
         assert!(worst <= SINCOS_ERR, "worst error {worst}");
         let (s, c) = sincos_deg(1e12);
         assert!(s.is_finite() && c.is_finite());
+    }
+
+    #[test]
+    fn the_spread_from_the_extremes_is_the_largest_deviation_of_every_point() {
+        let g = Ground {
+            lambda: 64.0,
+            kind: JointKind::Angle,
+        };
+        let mut seed = 0x853c_49e6_748f_ea9bu64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for round in 0..2000 {
+            let n = 1 + round % 40;
+            let scale = [1.0f32, 90.0, 400.0, 20_000.0][round % 4];
+            let set: Vec<Feature> = (0..n)
+                .map(|i| {
+                    let p = [0, 1, 2].map(|_| (rnd() - 0.5) * scale);
+                    Feature::new(p, i as f32 / n as f32, 0.01 + rnd())
+                })
+                .collect();
+            let c = Centroid::of(&set, &g);
+            let every = set
+                .iter()
+                .flat_map(|f| (0..3).map(move |k| (f.p[k] - c.mean[k]).abs()))
+                .fold(0.0f32, f32::max);
+            assert_eq!(c.spread.to_bits(), every.to_bits(), "{set:?}");
+        }
+        let mut bad = [Feature::new([1.0, 2.0, 3.0], 0.0, 1.0); 3];
+        bad[1].p[2] = f32::NAN;
+        assert!(Centroid::of(&bad, &g).spread.is_nan());
     }
 
     #[test]

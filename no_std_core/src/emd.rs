@@ -1178,11 +1178,15 @@ impl Extent {
         let mut hi = [f32::NEG_INFINITY; 3];
         let mut sorted = true;
         let mut last_t = f32::NEG_INFINITY;
-        // Checks folded without branches, the errors decided after the pass.
-        let mut finite = true;
+        // Checks folded without branches, the errors decided after the pass: `x - x` is 0 for
+        // a finite `x` and NaN for an infinity or NaN, so `poison` stays 0 exactly when every
+        // number is finite.
+        let mut poison = 0.0f32;
         let mut negative = false;
         for f in s {
-            finite &= f.is_finite();
+            poison += ((f.p[0] - f.p[0]) + (f.p[1] - f.p[1]))
+                + ((f.p[2] - f.p[2]) + (f.t - f.t))
+                + (f.m - f.m);
             negative |= f.m < 0.0;
             for c in 0..3 {
                 lo[c] = if f.p[c] < lo[c] { f.p[c] } else { lo[c] };
@@ -1191,7 +1195,7 @@ impl Extent {
             sorted &= f.t >= last_t;
             last_t = f.t;
         }
-        if !finite {
+        if poison != 0.0 {
             return Err(EmdError::NonFinite);
         }
         let mass = mass_total(s);

@@ -1178,15 +1178,17 @@ impl Extent {
         let mut hi = [f32::NEG_INFINITY; 3];
         let mut sorted = true;
         let mut last_t = f32::NEG_INFINITY;
-        // Checks folded without branches, the errors decided after the pass: `x - x` is 0 for
-        // a finite `x` and NaN for an infinity or NaN, so `poison` stays 0 exactly when every
-        // number is finite.
+        // Checks folded without branches, the errors decided after the pass: `x * 0` is (plus
+        // or minus) 0 for a finite `x` and NaN for an infinity or NaN, so `poison` stays 0
+        // exactly when every number is finite (a multiply-accumulate a number on an FPU).
         let mut poison = 0.0f32;
         let mut negative = false;
         for f in s {
-            poison += ((f.p[0] - f.p[0]) + (f.p[1] - f.p[1]))
-                + ((f.p[2] - f.p[2]) + (f.t - f.t))
-                + (f.m - f.m);
+            poison += f.p[0] * 0.0;
+            poison += f.p[1] * 0.0;
+            poison += f.p[2] * 0.0;
+            poison += f.t * 0.0;
+            poison += f.m * 0.0;
             negative |= f.m < 0.0;
             for c in 0..3 {
                 lo[c] = if f.p[c] < lo[c] { f.p[c] } else { lo[c] };

@@ -908,6 +908,10 @@ impl<
         let Some(c) = self.cfg.compete else {
             return found;
         };
+        if found.is_empty() && self.held.is_empty() {
+            // Nothing to weigh or release (most frames): no list is moved.
+            return found;
+        }
         let mut out: heapless::Vec<Event<'t>, K> = heapless::Vec::new();
         for e in found {
             let win = (e.window_start.micros(), e.window_end.micros());

@@ -303,11 +303,16 @@ fn feed<'t>(
     joints: &[Sample],
     out: &mut [Option<Event<'t>>; TEMPLATES],
 ) -> Result<usize, StreamError> {
-    let events = m.feed(time, joints)?;
-    for (o, e) in out.iter_mut().zip(&events) {
-        *o = Some(*e);
+    // Read where `feed` returned it (a `?` would move the list, all of its capacity).
+    match &m.feed(time, joints) {
+        Ok(events) => {
+            for (o, e) in out.iter_mut().zip(events) {
+                *o = Some(*e);
+            }
+            Ok(events.len())
+        }
+        Err(e) => Err(*e),
     }
-    Ok(events.len())
 }
 
 /// End of a recording: the events still pending, as [`feed`] gives them.

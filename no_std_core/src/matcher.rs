@@ -7,7 +7,9 @@
 //! with the template's by the motion distance (paper eq. 1) with the template's threshold as the
 //! abandoning bound, so lower bounds skip templates that cannot match (first the centroid bounds,
 //! before the template is even decoded, then the time bounds,
-//! [`crate::distance::time_bound`]) and the joint sum abandons early. With
+//! [`crate::distance::time_bound`]; each template's bound sums visit its joints where it differs
+//! most from the other templates first, so that a sum over its bound stops sooner) and the joint
+//! sum abandons early. With
 //! [`MatcherConfig::motion_gate`], a window whose motion is far from the template's is not
 //! compared at all. The smallest distance over the scales is the template's distance curve; an
 //! event fires at a local minimum of that curve below the threshold (one evaluation after the
@@ -402,6 +404,10 @@ pub struct Matcher<
     /// Per template and joint, the centroid of its features (for the lower bounds), and the best
     /// distance and window of the current evaluation.
     tpl_centroids: [[Centroid; J]; K],
+    /// Per template, its joints in the order the bound sums visit them: those where it differs
+    /// most from the other templates first ([`joint_order`]), so that a sum over the bound
+    /// stops after fewer joints.
+    order: [[u8; J]; K],
     best: [(f32, (Instant, Instant, f32)); K],
     /// Per template, the scales (bit i: scale i) the current evaluation has still to start, and
     /// the window whose joint sum the budget stopped (its features in `win` and `tpl`).
@@ -438,8 +444,8 @@ impl<
     > Matcher<'t, T, J, W, P, K, R, M>
 {
     const VALID: () = assert!(
-        J >= 1 && W >= 2 && P >= 2 && K >= 1,
-        "matcher capacities too small"
+        J >= 1 && J <= 256 && W >= 2 && P >= 2 && K >= 1,
+        "matcher capacities out of range (1 to 256 joints, 2 frames and key points, 1 template)"
     );
 
     /// An empty simplifier, repeated into the matcher's array without a temporary on the stack
@@ -572,6 +578,15 @@ impl<
             }
             tpl_motion[k] = motion(&tpl[..joints], &tpl_len[..joints], &weights[..joints]);
         }
+        let mut order = [[0u8; J]; K];
+        for (k, o) in order[..count].iter_mut().enumerate() {
+            joint_order(
+                &tpl_centroids[..count],
+                k,
+                &weights[..joints],
+                &mut o[..joints],
+            );
+        }
         Ok(Matcher {
             templates,
             cfg,
@@ -595,6 +610,7 @@ impl<
             win_motion: 0.0,
             tpl_motion,
             tpl_centroids,
+            order,
             best: [(f32::INFINITY, NO_WINDOW); K],
             pending: [0; K],
             active: None,
@@ -1060,11 +1076,13 @@ impl<
                 // decides as the whole sum would: the rest is not computed.
                 let mut lower = [0.0f32; J];
                 let mut lb = 0.0f32;
-                for (j, l) in lower[..n].iter_mut().enumerate() {
+                for &j in &self.order[k][..n] {
                     if lb > bound {
                         break;
                     }
+                    let j = usize::from(j);
                     let tc = &self.tpl_centroids[k][j];
+                    let l = &mut lower[j];
                     *l = match self.win_centroids[j].bound(tc) {
                         Some(d) => d,
                         // A pair that may be half a turn apart: the window on circles too.
@@ -1088,10 +1106,12 @@ impl<
                 // distance is at least lambda |dt|). It prunes most of what the centroids let
                 // through, for a merge of two sorted lists per joint.
                 let mut lb = 0.0f32;
-                for (j, l) in lower[..n].iter_mut().enumerate() {
+                for &j in &self.order[k][..n] {
                     if lb > bound {
                         break;
                     }
+                    let j = usize::from(j);
+                    let l = &mut lower[j];
                     let t = time_bound(
                         &self.win[j][..self.win_len[j]],
                         &self.tpl[j][..self.tpl_len[j]],
@@ -1328,6 +1348,41 @@ fn decode<T: Templates, const P: usize>(
 }
 
 /// Whether windows `a` and `b` (start, end) intersect by at least `share` of the shorter one.
+/// Template `k`'s joints into `order` (one slot a joint, at most 256), from the one where it is
+/// farthest from the other templates to the nearest: `weights[j]` times the sum over the other
+/// templates of their joint-`j` centroid bounds. A window unlike template `k` is most likely
+/// unlike it where templates differ, so a bound sum in this order passes the bound after fewer
+/// joints. Equal scores keep the joints' order; with one template the order is the joints'.
+fn joint_order<const J: usize>(
+    centroids: &[[Centroid; J]],
+    k: usize,
+    weights: &[f32],
+    order: &mut [u8],
+) {
+    let mut score = [0.0f32; J];
+    for (j, s) in score[..order.len()].iter_mut().enumerate() {
+        let total: f32 = centroids
+            .iter()
+            .enumerate()
+            .filter(|&(o, _)| o != k)
+            .map(|(_, c)| centroids[k][j].bound(&c[j]).unwrap_or(0.0))
+            .sum();
+        let v = weights[j] * total;
+        *s = if v.is_finite() { v } else { 0.0 };
+    }
+    for (i, o) in order.iter_mut().enumerate() {
+        *o = i as u8;
+    }
+    // Insertion sort, stable: at most 256 joints, once per matcher.
+    for i in 1..order.len() {
+        let mut p = i;
+        while p > 0 && score[usize::from(order[p - 1])] < score[usize::from(order[p])] {
+            order.swap(p - 1, p);
+            p -= 1;
+        }
+    }
+}
+
 fn overlaps(a: (i64, i64), b: (i64, i64), share: f32) -> bool {
     let inter = a.1.min(b.1) - a.0.max(b.0);
     if inter < 0 {
@@ -1355,6 +1410,33 @@ pub fn window_frames(frames: u32, s: f32) -> u64 {
 mod tests {
     use super::*;
     use std::vec::Vec;
+
+    #[test]
+    fn joints_are_ordered_by_how_far_the_template_is_from_the_others() {
+        let g = Ground {
+            lambda: 1.0,
+            kind: JointKind::Linear,
+        };
+        let at = |x: f32| Centroid::of(&[Feature::new([x, 0.0, 0.0], 0.5, 1.0)], &g);
+        // Template 0 differs from the others by 1 on joint 0, 5 on joint 1, 0 on joint 2 and
+        // 3 on joint 3 (times a weight of 2: 6).
+        let c = [
+            [at(0.0), at(0.0), at(0.0), at(0.0)],
+            [at(1.0), at(5.0), at(0.0), at(3.0)],
+            [at(-1.0), at(-5.0), at(0.0), at(-3.0)],
+        ];
+        let w = [1.0, 1.0, 1.0, 2.0];
+        let mut order = [0u8; 4];
+        joint_order(&c, 0, &w, &mut order);
+        assert_eq!(order, [3, 1, 0, 2]);
+        // One template: the joints' own order.
+        joint_order(&c[..1], 0, &w, &mut order);
+        assert_eq!(order, [0, 1, 2, 3]);
+        // Scores that are not finite count 0, and ties keep the joints' order.
+        let w = [f32::INFINITY, 0.0, 0.0, 1.0];
+        joint_order(&c, 0, &w, &mut order);
+        assert_eq!(order, [3, 0, 1, 2]);
+    }
 
     /// Templates cut from a synthetic stream, held in memory.
     struct Owned {

@@ -287,6 +287,19 @@ fn time_bound_of_bad_input_is_zero() {
     assert_eq!(time_bound(&a, &nan_t, 2.0), 0.0);
     let zero = [Feature::new([0.0; 3], 0.5, 0.0)];
     assert_eq!(time_bound(&a, &zero, 2.0), 0.0);
+    // A time that is not finite anywhere in a set, first, inside or last, in either set.
+    for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+        for at in 0..3 {
+            let mut c = [
+                Feature::new([0.0; 3], 0.0, 0.25),
+                Feature::new([0.0; 3], 0.5, 0.5),
+                Feature::new([0.0; 3], 1.0, 0.25),
+            ];
+            c[at].t = bad;
+            assert_eq!(time_bound(&a, &c, 2.0), 0.0, "{bad} at {at}");
+            assert_eq!(time_bound(&c, &a, 2.0), 0.0, "{bad} at {at}");
+        }
+    }
 }
 
 /// The case that makes a plain centroid bound invalid for angles: every point near +-180, the two

@@ -445,7 +445,7 @@ impl<
 {
     const VALID: () = assert!(
         J >= 1 && J <= 256 && W >= 2 && P >= 2 && K >= 1,
-        "matcher capacities out of range (1 to 256 joints, 2 frames and key points, 1 template)"
+        "matcher capacities out of range (1 to 256 joints; at least 2 frames, 2 key points, 1 template)"
     );
 
     /// An empty simplifier, repeated into the matcher's array without a temporary on the stack
@@ -1347,7 +1347,6 @@ fn decode<T: Templates, const P: usize>(
     Ok(())
 }
 
-/// Whether windows `a` and `b` (start, end) intersect by at least `share` of the shorter one.
 /// Template `k`'s joints into `order` (one slot a joint, at most 256), from the one where it is
 /// farthest from the other templates to the nearest: `weights[j]` times the sum over the other
 /// templates of their joint-`j` centroid bounds. A window unlike template `k` is most likely
@@ -1383,6 +1382,7 @@ fn joint_order<const J: usize>(
     }
 }
 
+/// Whether windows `a` and `b` (start, end) intersect by at least `share` of the shorter one.
 fn overlaps(a: (i64, i64), b: (i64, i64), share: f32) -> bool {
     let inter = a.1.min(b.1) - a.0.max(b.0);
     if inter < 0 {

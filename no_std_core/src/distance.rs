@@ -666,6 +666,16 @@ impl JointSum {
 mod tests {
     use super::*;
 
+    /// A xorshift stream of numbers in [0, 1) from `seed`.
+    fn uniform(mut seed: u64) -> impl FnMut() -> f32 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        }
+    }
+
     fn set(x: f32) -> [Feature; 2] {
         [
             Feature::new([x, 0.0, 0.0], 0.0, 0.5),
@@ -695,13 +705,7 @@ mod tests {
             lambda: 64.0,
             kind: JointKind::Angle,
         };
-        let mut seed = 0x853c_49e6_748f_ea9bu64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rnd = uniform(0x853c_49e6_748f_ea9b);
         for round in 0..2000 {
             let n = 1 + round % 40;
             let scale = [1.0f32, 90.0, 400.0, 20_000.0][round % 4];
@@ -749,13 +753,7 @@ mod tests {
             kind: JointKind::Angle,
         };
         let mut solver = EmdSolver::<16>::new();
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rnd = uniform(0x2545_f491_4f6c_dd1d);
         let (mut plain, mut circle) = (0, 0);
         for trial in 0..400 {
             // Centres anywhere (unwrapped angles stray past a turn), spreads up to 100 degrees.

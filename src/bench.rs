@@ -46,6 +46,15 @@ pub struct SpotBenchArgs {
     #[arg(long, value_name = "K", default_value_t = 16, value_parser = clap::value_parser!(u16).range(1..=16))]
     pub templates: u16,
 
+    /// Refined features: the simplifiers at F times epsilon, each window simplified again at
+    /// epsilon (as `spot --refine`).
+    #[arg(long, value_name = "F", value_parser = crate::commands::spot::fraction, conflicts_with = "batch")]
+    pub refine: Option<f32>,
+
+    /// Window features by batch Douglas-Peucker over the raw window (as `spot --batch`).
+    #[arg(long)]
+    pub batch: bool,
+
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -343,7 +352,7 @@ fn round3(x: f64) -> f64 {
 /// `feed` call over all eight clips replayed back to back.
 fn spot(a: &SpotBenchArgs) -> Result<u8, Error> {
     use crate::spotting::{cut_templates, demo_clips, new_matcher, TemplateSet};
-    use morphmatch_core::matcher::{Matcher, MatcherConfig};
+    use morphmatch_core::matcher::{FeatureMode, Matcher, MatcherConfig};
     use morphmatch_core::motion::Instant as At;
 
     let named = demo_clips()?;
@@ -352,7 +361,18 @@ fn spot(a: &SpotBenchArgs) -> Result<u8, Error> {
     let first = &clips[0];
     let cfg = MatcherConfig {
         hop: a.hop,
+        refine: a.refine,
+        mode: if a.batch {
+            FeatureMode::Batch
+        } else {
+            FeatureMode::Incremental
+        },
         ..MatcherConfig::default()
+    };
+    let features = match (a.batch, a.refine) {
+        (true, _) => "batch".to_string(),
+        (false, Some(f)) => format!("refined {f}"),
+        (false, None) => "incremental".to_string(),
     };
     let mut m = new_matcher(&set, cfg)?;
     let mut times = Vec::new();
@@ -385,7 +405,7 @@ fn spot(a: &SpotBenchArgs) -> Result<u8, Error> {
             "{}",
             serde_json::json!({
                 "frames": times.len(), "joints": first.joint_count(), "templates": set.templates.len(),
-                "scales": 3, "hop": a.hop, "events": events,
+                "scales": 3, "hop": a.hop, "features": features, "events": events,
                 "windows": stats.windows, "abandoned": stats.abandoned,
                 "frame_us": {"median": round3(q(0.5)), "mean": round3(mean), "p90": round3(q(0.9)),
                              "p99": round3(q(0.99)), "max": round3(q(1.0))},
@@ -395,7 +415,7 @@ fn spot(a: &SpotBenchArgs) -> Result<u8, Error> {
     } else {
         writeln!(
             w,
-            "{} frames, {} joints, {} templates x 3 scales, hop {}: {} events; {} windows, {} abandoned by the bounds",
+            "{} frames, {} joints, {} templates x 3 scales, hop {}, {features} features: {} events; {} windows, {} abandoned by the bounds",
             times.len(),
             first.joint_count(),
             set.templates.len(),

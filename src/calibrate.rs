@@ -23,7 +23,7 @@ use morphmatch_core::matcher::{MatcherConfig, Templates};
 use crate::cli::Error;
 use crate::motion::Clip;
 use crate::spot_eval::{score, Detection, TruthPoint};
-use crate::spotting::{new_matcher, replay, SpotEvent, WithThresholds};
+use crate::spotting::{new_matcher, replay, stream_error, SpotEvent, WithThresholds};
 
 /// The threshold factors tried.
 pub const SWEEP: &[f32] = &[0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2];
@@ -87,7 +87,7 @@ pub fn spot_all<T: Templates + Sync>(
                             let masked = WithThresholds::masked(set, &r.excluded);
                             let mut m = new_matcher(&masked, cfg).map_err(Error::new)?;
                             let rep = replay(&mut m, &r.clip)
-                                .map_err(|e| Error::new(e).context(r.name.clone()))?;
+                                .map_err(|e| stream_error(e, &cfg).context(r.name.clone()))?;
                             Ok((r.name.clone(), rep.events))
                         })
                         .collect()

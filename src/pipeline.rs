@@ -67,7 +67,7 @@ use crate::formats::{
 };
 use crate::motion::interpolate;
 use crate::serial::{SerialConfig, SerialCounters, SerialLines};
-use crate::spotting::{new_matcher, SpotEvent, WithThresholds};
+use crate::spotting::{new_matcher, stream_error, SpotEvent, WithThresholds};
 
 /// Any byte stream (a socket, a child's pipe, a test's buffer), read as a live source.
 #[derive(Clone)]
@@ -518,7 +518,7 @@ where
                             Err(StreamError::NonFinite { .. } | StreamError::TimeWentBack) => {
                                 rejected += 1;
                             }
-                            Err(e) => return Err(Error::new(e).context("matcher")),
+                            Err(e) => return Err(stream_error(e, &cfg.matcher).context("matcher")),
                         }
                     }
                     // At the end of the stream or on a stop, held events are released.

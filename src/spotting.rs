@@ -195,6 +195,24 @@ impl<T: Templates> Templates for WithThresholds<'_, T> {
     }
 }
 
+/// A matcher's error for the command line: with refined features
+/// ([`MatcherConfig::refine`]), running out of key points says which flag to change.
+pub fn stream_error(e: StreamError, cfg: &MatcherConfig) -> crate::cli::Error {
+    match (e, cfg.refine) {
+        (
+            StreamError::CapacityExceeded {
+                what: Capacity::KeyPoints,
+                capacity,
+            },
+            Some(f),
+        ) => crate::cli::Error::new(format!(
+            "{e}: --refine {f} keeps key points at {f} of epsilon, more than {capacity} a joint \
+             over a window here; a larger --refine keeps fewer"
+        )),
+        _ => crate::cli::Error::new(e),
+    }
+}
+
 /// Build a desktop matcher on the heap. The matcher is about 1.5 MiB, too large for a thread's
 /// default stack, so it is built on a scoped thread with a stack to match and moved out boxed.
 ///

@@ -36,7 +36,7 @@ use core::cmp::Ordering;
 
 use crate::error::{Capacity, StreamError};
 use crate::motion::{Feature, Sample};
-use crate::simplify::assign_masses;
+use crate::simplify::{assign_masses, resimplify};
 
 /// Open-segment samples tested exactly; older ones are summarised by a slope box.
 pub const MAX_OPEN: usize = 64;
@@ -421,9 +421,44 @@ impl<const P: usize> Incremental<P> {
         end: &KeyPoint,
         out: &mut [Feature],
     ) -> Result<usize, StreamError> {
+        let n = self.points_to(start, end, out)?;
+        let span = frames_f32(end.frame - start);
+        for f in out[..n].iter_mut() {
+            f.t /= span;
+        }
+        assign_masses(&mut out[..n]);
+        Ok(n)
+    }
+
+    /// [`Incremental::window_to`]'s points simplified again by Douglas-Peucker at `epsilon`
+    /// ([`resimplify`]: the key points batch DP would keep if the window's points were its
+    /// samples), for a simplifier run at a fraction of `epsilon` (`MatcherConfig::refine`).
+    /// Every sample of the window is within `epsilon` plus the simplifier's tolerance of the
+    /// result. Returns how many features, and the work ([`resimplify`]'s).
+    ///
+    /// # Errors
+    /// As [`Incremental::window_to`].
+    pub fn refined_window_to(
+        &self,
+        start: u64,
+        end: &KeyPoint,
+        epsilon: f32,
+        out: &mut [Feature],
+    ) -> Result<(usize, u32), StreamError> {
+        let n = self.points_to(start, end, out)?;
+        Ok(resimplify(&mut out[..n], epsilon))
+    }
+
+    /// The window's points (the polyline's value at `start`, the key points strictly inside,
+    /// the end point) into `out`, `t` their frame offsets from `start`, masses 0.
+    fn points_to(
+        &self,
+        start: u64,
+        end: &KeyPoint,
+        out: &mut [Feature],
+    ) -> Result<usize, StreamError> {
         let lo = self.reach(start, end)?;
         let cur = *end;
-        let span = frames_f32(cur.frame - start);
         let cap = out.len();
         let mut n = 0;
         let mut put = |frame: u64, p: Sample| -> Result<(), StreamError> {
@@ -431,7 +466,7 @@ impl<const P: usize> Incremental<P> {
                 what: Capacity::KeyPoints,
                 capacity: cap,
             })?;
-            *slot = Feature::new(p, frames_f32(frame - start) / span, 0.0);
+            *slot = Feature::new(p, frames_f32(frame - start), 0.0);
             n += 1;
             Ok(())
         };
@@ -444,7 +479,6 @@ impl<const P: usize> Incremental<P> {
             put(kp.frame, kp.p)?;
         }
         put(cur.frame, cur.p)?;
-        assign_masses(&mut out[..n]);
         Ok(n)
     }
 }
@@ -582,6 +616,56 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn refined_windows_hold_every_sample_within_epsilon_and_its_fraction() {
+        // Simplified at a quarter of epsilon, each window simplified again at epsilon.
+        let (eps, f) = (2.0f32, 0.25f32);
+        let mut inc = Incremental::<256>::new();
+        let series: std::vec::Vec<Sample> = (0..400)
+            .map(|i| {
+                let t = i as f32 * 0.05;
+                [10.0 * libm::sinf(t), 5.0 * libm::cosf(2.3 * t), 0.0]
+            })
+            .collect();
+        let (mut out, mut plain) = ([Feature::default(); 256], [Feature::default(); 256]);
+        let (mut refined_points, mut fine_points) = (0usize, 0usize);
+        for (i, &s) in series.iter().enumerate() {
+            inc.push(i as u64, s, (f * eps) * (f * eps));
+            if i < 60 {
+                continue;
+            }
+            let start = (i - 60) as u64;
+            let end = inc.now().unwrap();
+            let (n, work) = inc.refined_window_to(start, &end, eps, &mut out).unwrap();
+            let m = inc.window_to(start, &end, &mut plain).unwrap();
+            assert!(n <= m && work as usize >= m - 2);
+            refined_points += n;
+            fine_points += m;
+            let w = &out[..n];
+            assert_eq!((w[0].t, w[n - 1].t), (0.0, 1.0));
+            let total: f32 = w.iter().map(|f| f.m).sum();
+            assert!((total - 1.0).abs() < 1e-5);
+            for (k, s) in series[start as usize..=i].iter().enumerate() {
+                let t = k as f32 / 60.0;
+                let seg = w.windows(2).find(|p| p[0].t <= t && t <= p[1].t).unwrap();
+                let u = if seg[1].t > seg[0].t {
+                    (t - seg[0].t) / (seg[1].t - seg[0].t)
+                } else {
+                    0.0
+                };
+                assert!(
+                    dev(*s, seg[0].p, seg[1].p, u) <= (1.0 + f) * eps * 1.001 + 1e-4,
+                    "frame {i} sample {k}"
+                );
+            }
+        }
+        // The refinement does drop the finer simplifier's extra points.
+        assert!(
+            4 * refined_points < 3 * fine_points,
+            "{refined_points} of {fine_points}"
+        );
     }
 
     #[test]

@@ -250,6 +250,17 @@ pub struct MatcherConfig {
     /// `3 P²` cells, or one pivot): for a real-time part, at the price of later decisions.
     /// `None`: each evaluation is done within its frame.
     pub budget: Option<u32>,
+    /// Refined incremental features, `0 < f <= 1`: the simplifiers keep their key points at
+    /// `f` times the templates' epsilon, and each window's points are simplified again by
+    /// Douglas-Peucker at epsilon ([`Incremental::refined_window_to`]), which keeps the
+    /// vertices batch DP would keep if the window's points were its samples. The smaller `f`,
+    /// the nearer the features are to batch DP over the raw window (as `f` goes to 0 the points
+    /// are the samples), at the price of more key points (capacity `P`) and a DP a window and
+    /// joint: measured in `tests/it/spotting.rs` and the README ("Incremental against batch
+    /// features"). Every sample is within `(1 + f)` epsilon of the window's features. The
+    /// motion gate then measures the refined features, as in batch mode. Only for
+    /// [`FeatureMode::Incremental`]. `None`: the simplifiers' key points at epsilon.
+    pub refine: Option<f32>,
 }
 
 impl Default for MatcherConfig {
@@ -266,6 +277,7 @@ impl Default for MatcherConfig {
             compete: None,
             motion_gate: None,
             budget: None,
+            refine: None,
         }
     }
 }
@@ -377,6 +389,8 @@ pub struct Matcher<
     weights: [f32; J],
     grounds: [Ground; J],
     eps2: f32,
+    /// The simplifiers' squared tolerance: `eps2`, or `refine²` times it.
+    simp_eps2: f32,
     unwrap: [[AngleUnwrapper; 3]; J],
     simp: [Incremental<P>; J],
     /// Timestamps of the last `W` frames, by frame number modulo `W`.
@@ -459,7 +473,7 @@ impl<
     /// frames (the longest template at the largest scale) or key points than the capacities;
     /// [`StreamError::BadConfig`] for a zero hop, no or bad scales, a template under 2 frames,
     /// a non-finite threshold, weight, lambda or epsilon, batch mode without a large enough
-    /// raw ring, a bad competition overlap, or SPRING with a template lacking SPRING frames or a
+    /// raw ring, a refinement outside `(0, 1]` or outside incremental mode, a bad competition overlap, or SPRING with a template lacking SPRING frames or a
     /// finite non-negative SPRING threshold; `CapacityExceeded` with
     /// [`Capacity::SpringFrames`] when SPRING frames exceed `M`.
     pub fn new(templates: &'t T, cfg: MatcherConfig) -> Result<Self, StreamError> {
@@ -504,6 +518,9 @@ impl<
             .motion_gate
             .is_some_and(|g| !(g.is_finite() && g >= 1.0))
             || cfg.budget == Some(0)
+            || cfg
+                .refine
+                .is_some_and(|f| !(f > 0.0 && f <= 1.0) || cfg.mode != FeatureMode::Incremental)
         {
             return Err(StreamError::BadConfig);
         }
@@ -594,6 +611,10 @@ impl<
             weights,
             grounds,
             eps2: eps * eps,
+            simp_eps2: match cfg.refine {
+                Some(f) => (f * eps) * (f * eps),
+                None => eps * eps,
+            },
             unwrap: [[AngleUnwrapper::new(); 3]; J],
             simp: [Self::FRESH; J],
             times: [Instant::ZERO; W],
@@ -690,7 +711,7 @@ impl<
             if self.cfg.metric == Metric::Spring {
                 continue;
             }
-            self.simp[j].push(frame, p, self.eps2);
+            self.simp[j].push(frame, p, self.simp_eps2);
             if R > 0 {
                 self.raw[(frame % R as u64) as usize][j] = p;
             }
@@ -1025,7 +1046,7 @@ impl<
                     if motion_at != Some(start) {
                         self.win_motion = match self.cfg.mode {
                             // `motion`'s sum, from the simplifiers' polylines.
-                            FeatureMode::Incremental => {
+                            FeatureMode::Incremental if self.cfg.refine.is_none() => {
                                 let mut total = 0.0f32;
                                 let mut points = 0;
                                 for j in 0..n {
@@ -1040,8 +1061,9 @@ impl<
                                 *left = left.saturating_sub(MOTION_WORK * points as u32);
                                 total
                             }
-                            // Batch features are not the simplifiers': their own motion.
-                            FeatureMode::Batch => {
+                            // Batch and refined features are not the simplifiers': their
+                            // own motion.
+                            FeatureMode::Incremental | FeatureMode::Batch => {
                                 if self.build_window(start, end, left)? {
                                     centroids_ready = false;
                                 }
@@ -1172,9 +1194,11 @@ impl<
         if self.win_at == Some((start, frame)) {
             return Ok(false);
         }
-        self.window_features(start, frame)?;
+        let refined = self.window_features(start, frame)?;
         let points = self.win_len[..self.joints].iter().sum::<usize>() as u32;
-        *left = left.saturating_sub(WINDOW_WORK * points);
+        *left = left
+            .saturating_sub(WINDOW_WORK * points)
+            .saturating_sub(refined);
         self.win_at = Some((start, frame));
         Ok(true)
     }
@@ -1281,9 +1305,10 @@ impl<
     }
 
     /// Window features of every joint for `[start, end]` (`end` the queued evaluation's) into the
-    /// window scratch.
-    fn window_features(&mut self, start: u64, end: u64) -> Result<(), StreamError> {
+    /// window scratch; returns the refinement's work ([`MatcherConfig::refine`], else 0).
+    fn window_features(&mut self, start: u64, end: u64) -> Result<u32, StreamError> {
         let slot = usize::from(self.queue_head);
+        let mut work = 0u32;
         for j in 0..self.joints {
             self.win_len[j] = match self.cfg.mode {
                 FeatureMode::Incremental => {
@@ -1291,7 +1316,15 @@ impl<
                         frame: end,
                         p: self.ends[slot].1[j],
                     };
-                    self.simp[j].window_to(start, &end, &mut self.win[j])?
+                    if self.cfg.refine.is_some() {
+                        let eps = crate::float::sqrtf(self.eps2);
+                        let (n, w) =
+                            self.simp[j].refined_window_to(start, &end, eps, &mut self.win[j])?;
+                        work = work.saturating_add(w);
+                        n
+                    } else {
+                        self.simp[j].window_to(start, &end, &mut self.win[j])?
+                    }
                 }
                 FeatureMode::Batch => {
                     let len = (end - start + 1) as usize;
@@ -1308,7 +1341,7 @@ impl<
                 }
             };
         }
-        Ok(())
+        Ok(work)
     }
 }
 
@@ -1633,10 +1666,15 @@ mod tests {
     }
 
     fn run(mode: FeatureMode) -> Vec<(u64, f32)> {
+        run_with(mode, None)
+    }
+
+    fn run_with(mode: FeatureMode, refine: Option<f32>) -> Vec<(u64, f32)> {
         let t = templates();
         let cfg = MatcherConfig {
             mode,
             hop: 2,
+            refine,
             ..MatcherConfig::default()
         };
         let mut m = Matcher::<'_, Owned, 2, 128, 64, 2, 128>::new(&t, cfg).unwrap();
@@ -1829,6 +1867,33 @@ mod tests {
         assert_eq!(a.len(), b.len());
         for (x, y) in a.iter().zip(&b) {
             assert!(x.0.abs_diff(y.0) <= 2, "{a:?} {b:?}");
+        }
+    }
+
+    #[test]
+    fn refined_features_come_nearer_batch_features() {
+        let b = run(FeatureMode::Batch);
+        let plain = run(FeatureMode::Incremental);
+        let refined = run_with(FeatureMode::Incremental, Some(0.05));
+        // On this stream the refined features are batch DP's, bit for bit; the plain ones not.
+        assert_eq!(refined, b);
+        assert_ne!(plain, b);
+        let t = templates();
+        for (mode, f) in [
+            (FeatureMode::Incremental, 0.0),
+            (FeatureMode::Incremental, 1.5),
+            (FeatureMode::Incremental, f32::NAN),
+            (FeatureMode::Batch, 0.5),
+        ] {
+            let cfg = MatcherConfig {
+                mode,
+                refine: Some(f),
+                ..MatcherConfig::default()
+            };
+            assert!(matches!(
+                Matcher::<'_, Owned, 2, 128, 64, 2, 128>::new(&t, cfg),
+                Err(StreamError::BadConfig)
+            ));
         }
     }
 

@@ -242,6 +242,81 @@ pub fn assign_masses(features: &mut [Feature]) {
     }
 }
 
+/// Douglas-Peucker over the vertices of a polyline that already simplifies a curve (a stream's
+/// key points, [`crate::incremental`]): `points[i].t` holds vertex i's frame offset from the
+/// first (whole numbers, increasing), and the vertices batch DP would keep at `epsilon` if
+/// they were the curve's samples are kept, in place, with `t` normalised to [0, 1] and masses
+/// as [`simplify`]'s. Returns how many, and the work done (deviations computed).
+///
+/// When the vertices are every sample (offsets `0, 1, ..`), the features are [`simplify`]'s,
+/// bit for bit: the same chord arithmetic at the same frame offsets. A vertex's deviation from
+/// a chord is measured at its own time, so a curve within `e` of the polyline is within
+/// `epsilon + e` of the result. Vertices are marked through their masses while it works. Does
+/// not allocate or panic; offsets that are not finite or not increasing give an unspecified
+/// subset of the points, never an out-of-bounds access.
+pub fn resimplify(points: &mut [Feature], epsilon: f32) -> (usize, u32) {
+    let n = points.len();
+    let mut work = 0u32;
+    if n > 2 {
+        let eps2 = epsilon * epsilon;
+        for x in points.iter_mut() {
+            x.m = 0.0;
+        }
+        points[0].m = 1.0;
+        points[n - 1].m = 1.0;
+        // The leftmost unfinished segment is split, or finished (as `dp`'s sweep).
+        let mut a = 0;
+        while a + 1 < n {
+            let b = (a + 1..n).find(|&i| points[i].m != 0.0).unwrap_or(n - 1);
+            let (pa, pb) = (points[a].p, points[b].p);
+            let span = points[b].t - points[a].t;
+            let d = [
+                (pb[0] - pa[0]) / span,
+                (pb[1] - pa[1]) / span,
+                (pb[2] - pa[2]) / span,
+            ];
+            let mut best: Option<(usize, f32)> = None;
+            for (i, v) in points.iter().enumerate().take(b).skip(a + 1) {
+                let k = v.t - points[a].t;
+                let e0 = v.p[0] - (pa[0] + d[0] * k);
+                let e1 = v.p[1] - (pa[1] + d[1] * k);
+                let e2 = v.p[2] - (pa[2] + d[2] * k);
+                let dev = e0 * e0 + e1 * e1 + e2 * e2;
+                if best.is_none_or(|(_, b)| dev > b) {
+                    best = Some((i, dev));
+                }
+            }
+            work = work.saturating_add((b - a) as u32);
+            match best {
+                Some((i, dev)) if dev > eps2 => points[i].m = 1.0,
+                _ => a = b,
+            }
+        }
+    }
+    let last = points.last().map_or(0.0, |f| f.t);
+    let first = points.first().map_or(0.0, |f| f.t);
+    let scale = if last > first {
+        1.0 / (last - first)
+    } else {
+        0.0
+    };
+    let mut k = 0;
+    for i in 0..n {
+        if n <= 2 || points[i].m != 0.0 {
+            let mut f = points[i];
+            f.t = if i + 1 == n && i > 0 {
+                1.0
+            } else {
+                (f.t - first) * scale
+            };
+            points[k] = f;
+            k += 1;
+        }
+    }
+    assign_masses(&mut points[..k]);
+    (k, work)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -22,7 +22,7 @@ use morphmatch_core::pack::Pack;
 use crate::cli::{Error, EXIT_NOT_FOUND, EXIT_OK};
 use crate::commands::ReadArgs;
 use crate::motion::Clip;
-use crate::spotting::{new_matcher, replay, SpotEvent, WithThresholds, TEMPLATES};
+use crate::spotting::{new_matcher, replay, stream_error, SpotEvent, WithThresholds, TEMPLATES};
 
 /// Arguments of `spot`.
 #[derive(Debug, Args)]
@@ -103,6 +103,15 @@ pub struct MatchArgs {
     #[arg(long)]
     pub batch: bool,
 
+    /// Refined incremental features: simplify the stream at F times the pack's epsilon and
+    /// each window again by Douglas-Peucker at epsilon (F in (0, 1]).
+    ///
+    /// The smaller F, the nearer the events are to --batch's (README, "Incremental against
+    /// batch features": 12 of 23 events differ without, 1 of 22 at 0.05), at the price of more
+    /// key points and a Douglas-Peucker pass per window and joint.
+    #[arg(long, value_name = "F", value_parser = fraction, conflicts_with = "batch")]
+    pub refine: Option<f32>,
+
     /// Compare a window with a template only when its motion is within this factor of the
     /// template's (0: every window, the paper's rule).
     ///
@@ -143,6 +152,17 @@ impl Default for MatchArgs {
             m: MatchArgs,
         }
         <Only as clap::Parser>::parse_from(["morphmatch"]).m
+    }
+}
+
+/// A clap parser for a fraction in (0, 1].
+///
+/// # Errors
+/// Anything else, as a message.
+pub fn fraction(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if v > 0.0 && v <= 1.0 => Ok(v),
+        _ => Err(format!("{s:?} is not a fraction in (0, 1]")),
     }
 }
 
@@ -206,6 +226,7 @@ pub fn matcher_config(m: &MatchArgs, fps: f64) -> Result<MatcherConfig, Error> {
     });
     cfg.motion_gate = (m.motion_gate > 0.0).then_some(m.motion_gate);
     cfg.budget = (m.budget > 0).then_some(m.budget);
+    cfg.refine = m.refine;
     Ok(cfg)
 }
 
@@ -281,7 +302,8 @@ pub fn run(a: &SpotArgs) -> Result<u8, Error> {
     let set = WithThresholds::scaled(&pack, a.matching.threshold_scale);
     let mut matcher = new_matcher(&set, cfg)
         .map_err(|e| Error::new(e).context(a.templates.display().to_string()))?;
-    let out = replay(&mut matcher, &clip).map_err(|e| Error::new(e).context(file.clone()))?;
+    let out =
+        replay(&mut matcher, &clip).map_err(|e| stream_error(e, &cfg).context(file.clone()))?;
     print_events(&out.events, a.json)?;
     if out.rejected > 0 {
         eprintln!(

@@ -85,6 +85,12 @@ pub struct BuildArgs {
     #[arg(long)]
     pub no_calibrate: bool,
 
+    /// Calibrate (with --truth) with refined features, as `spot --refine F` will spot.
+    ///
+    /// The pack does not record it: give the same --refine to spot, eval-spot and watch.
+    #[arg(long, value_name = "F", value_parser = super::spot::fraction)]
+    pub refine: Option<f32>,
+
     /// Seconds an event may be from its truth point, for the calibration.
     #[arg(long, value_name = "SECONDS", default_value_t = 1.0, value_parser = nonneg_f64)]
     pub tolerance: f64,
@@ -357,8 +363,10 @@ fn calibrate_built(
     recs: &[calibrate::Recording],
     truth: &[TruthPoint],
     tolerance: f64,
+    refine: Option<f32>,
 ) -> Result<(Sweep, Sweep), Error> {
     let mut cfg = matcher_config(&MatchArgs::default(), built.set.fps)?;
+    cfg.refine = refine;
     let emd = calibrate::sweep(&built.set, 1.0, cfg, recs, truth, tolerance)?;
     cfg.metric = Metric::Spring;
     let spring = calibrate::sweep(&built.set, 1.0, cfg, recs, truth, tolerance)?;
@@ -413,7 +421,7 @@ fn run_build(a: &BuildArgs) -> Result<u8, Error> {
         if scored.iter().any(|p| recs.iter().any(|r| r.name == p.file)) {
             calibration = Some((
                 recs.len(),
-                calibrate_built(&mut built, &recs, &truth, a.tolerance)?,
+                calibrate_built(&mut built, &recs, &truth, a.tolerance, a.refine)?,
             ));
         } else {
             eprintln!(

@@ -5,7 +5,9 @@
 use std::path::Path;
 
 use morphmatch::motion::Clip;
-use morphmatch::spotting::{cut_templates, demo_clips, new_matcher, replay};
+use morphmatch::spotting::{
+    cut_templates, demo_clips, new_matcher, replay, SpotEvent, TemplateSet,
+};
 use morphmatch_core::incremental::Incremental;
 use morphmatch_core::matcher::{FeatureMode, MatcherConfig};
 use morphmatch_core::motion::Feature;
@@ -61,48 +63,70 @@ fn incremental_windows_hold_every_sample_within_epsilon() {
     assert!(checked > 1_000_000, "checked {checked} samples");
 }
 
-#[test]
-fn incremental_and_batch_features_give_the_same_events() {
-    let clips = clips();
-    // One template from the middle of each bundled clip, at 0.6 of its nearest other template.
-    let set = cut_templates(&clips, 1, 8, 0.6).unwrap();
-    let mut total = 0usize;
-    let mut differ = 0usize;
-    for (name, clip) in &clips {
+/// Events of the same template decided within 0.25 s of each other are paired (one to one);
+/// returns the unpaired of both lists and the count of all events (pairs counted once).
+fn differences(a: &[SpotEvent], b: &[SpotEvent]) -> (usize, usize) {
+    let mut used = vec![false; b.len()];
+    let mut differ = 0;
+    for e in a {
+        let hit = b.iter().enumerate().position(|(i, x)| {
+            !used[i] && x.template == e.template && (x.decided_s - e.decided_s).abs() <= 0.25
+        });
+        match hit {
+            Some(i) => used[i] = true,
+            None => differ += 1,
+        }
+    }
+    let unmatched = used.iter().filter(|u| !**u).count();
+    (differ + unmatched, a.len() + unmatched)
+}
+
+/// Differing events of the mode against batch features, and all events, over the bundled clips.
+fn against_batch(
+    set: &TemplateSet,
+    clips: &[(String, Clip)],
+    refine: Option<f32>,
+) -> (usize, usize) {
+    let (mut differ, mut total) = (0, 0);
+    for (name, clip) in clips {
         let mut runs = Vec::new();
-        for mode in [FeatureMode::Incremental, FeatureMode::Batch] {
+        for (mode, refine) in [
+            (FeatureMode::Incremental, refine),
+            (FeatureMode::Batch, None),
+        ] {
             let cfg = MatcherConfig {
                 hop: 4,
                 mode,
+                refine,
                 ..MatcherConfig::default()
             };
-            let mut m = new_matcher(&set, cfg).unwrap();
+            let mut m = new_matcher(set, cfg).unwrap();
             runs.push(replay(&mut m, clip).unwrap().events);
         }
-        let (inc, batch) = (&runs[0], &runs[1]);
-        let show = |v: &Vec<morphmatch::spotting::SpotEvent>| {
+        let show = |v: &Vec<SpotEvent>| {
             v.iter()
                 .map(|e| format!("{}@{:.2}:{:.0}", e.label, e.decided_s, e.distance))
                 .collect::<Vec<_>>()
                 .join(" ")
         };
-        eprintln!("{name}: inc [{}]\n{name}: bat [{}]", show(inc), show(batch));
-        // Pair events of the same template decided within 0.25 s of each other.
-        let mut used = vec![false; batch.len()];
-        for e in inc {
-            total += 1;
-            let hit = batch.iter().enumerate().position(|(i, b)| {
-                !used[i] && b.template == e.template && (b.decided_s - e.decided_s).abs() <= 0.25
-            });
-            match hit {
-                Some(i) => used[i] = true,
-                None => differ += 1,
-            }
-        }
-        let unmatched_batch = used.iter().filter(|u| !**u).count();
-        total += unmatched_batch;
-        differ += unmatched_batch;
+        eprintln!(
+            "{name} {refine:?}: inc [{}]\n{name}: bat [{}]",
+            show(&runs[0]),
+            show(&runs[1])
+        );
+        let (d, t) = differences(&runs[0], &runs[1]);
+        differ += d;
+        total += t;
     }
+    (differ, total)
+}
+
+#[test]
+fn incremental_and_batch_features_give_the_same_events() {
+    let clips = clips();
+    // One template from the middle of each bundled clip, at 0.6 of its nearest other template.
+    let set = cut_templates(&clips, 1, 8, 0.6).unwrap();
+    let (differ, total) = against_batch(&set, &clips, None);
     eprintln!("incremental vs batch: {differ} of {total} events differ");
     assert!(total >= 8);
     // Issue 5 asks for fewer than 2%. Opening-window key points differ from batch DP's by about
@@ -111,6 +135,15 @@ fn incremental_and_batch_features_give_the_same_events() {
     // against getting worse while that is worked on.
     assert!(
         (differ as f64) <= 0.55 * total as f64,
+        "{differ} of {total} events differ"
+    );
+    // Refined features (the simplifiers at a twentieth of epsilon, each window simplified again
+    // at epsilon) come near batch DP's: measured 1 of 22.
+    let (differ, total) = against_batch(&set, &clips, Some(0.05));
+    eprintln!("refined (0.05) vs batch: {differ} of {total} events differ");
+    assert!(total >= 8);
+    assert!(
+        (differ as f64) <= 0.1 * total as f64,
         "{differ} of {total} events differ"
     );
 }

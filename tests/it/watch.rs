@@ -142,8 +142,15 @@ fn watch_file(pack: &Path, file: &Path, extra: &[&str]) -> Vec<serde_json::Value
 
 /// `spot --json` on a file.
 fn spot_file(pack: &Path, file: &Path) -> Vec<serde_json::Value> {
+    spot_file_with(pack, file, &[])
+}
+
+/// [`spot_file`] with the flags `extra`.
+fn spot_file_with(pack: &Path, file: &Path, extra: &[&str]) -> Vec<serde_json::Value> {
     let out = bin()
-        .args(["spot", "--json", "--templates"])
+        .args(["spot", "--json"])
+        .args(extra)
+        .arg("--templates")
         .arg(pack)
         .arg(file)
         .output()
@@ -184,6 +191,42 @@ fn watch_a_file_and_spot_it_agree() {
     let w = watch_file(&dp, &rec, &[]);
     assert!(w.len() > 10, "{}", w.len());
     assert_same_events(&w, &spot_file(&dp, &rec), 2e-6);
+}
+
+#[test]
+fn refined_features_through_watch_and_spot() {
+    let (dp, clip) = (demo_data("demo.mmpk"), demo("02_09.bvh"));
+    let refined = spot_file_with(&dp, &clip, &["--refine", "0.25"]);
+    assert!(!refined.is_empty());
+    assert_same_events(
+        &watch_file(&dp, &clip, &["--refine", "0.25"]),
+        &refined,
+        1e-9,
+    );
+    // Not the plain features' events (distances differ), and a fraction too small for the
+    // matcher's key-point capacity says which flag to change.
+    assert_ne!(refined, spot_file(&dp, &clip));
+    let out = bin()
+        .args(["spot", "--refine", "0.05", "--templates"])
+        .arg(&dp)
+        .arg(&clip)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("02_09.bvh: capacity exceeded") && err.contains("a larger --refine"),
+        "{err}"
+    );
+    for bad in ["0", "1.5", "nan"] {
+        let out = bin()
+            .args(["spot", "--refine", bad, "--templates"])
+            .arg(&dp)
+            .arg(&clip)
+            .output()
+            .unwrap();
+        assert!(String::from_utf8_lossy(&out.stderr).contains("not a fraction in (0, 1]"));
+    }
 }
 
 #[test]

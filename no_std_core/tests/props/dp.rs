@@ -4,7 +4,7 @@
 
 use crate::gen;
 use morphmatch_core::error::{Capacity, SimplifyError};
-use morphmatch_core::simplify::{key_indices, simplify};
+use morphmatch_core::simplify::{key_indices, resimplify, simplify};
 use morphmatch_core::{Feature, Sample};
 use proptest::prelude::*;
 
@@ -197,4 +197,57 @@ fn huge_epsilon_keeps_only_ends() {
 fn uneven_speed_on_a_line_is_kept() {
     let s = [[0.0; 3], [90.0, 0.0, 0.0], [100.0, 0.0, 0.0]];
     assert_eq!(keys(&s, 10.0), vec![0, 1, 2]);
+}
+
+proptest! {
+
+    /// Douglas-Peucker over a polyline's vertices, given every sample as a vertex (`t` the
+    /// frame offsets), is batch DP over the samples, bit for bit: points, times and masses.
+    #[test]
+    fn resimplify_of_every_sample_is_simplify(s in series(), eps in epsilon()) {
+        let mut want = vec![Feature::default(); s.len()];
+        let k = simplify(&s, eps, &mut want).unwrap();
+        let mut got: Vec<Feature> =
+            s.iter().enumerate().map(|(i, &p)| Feature::new(p, i as f32, 0.0)).collect();
+        let (n, work) = resimplify(&mut got, eps);
+        prop_assert_eq!(&got[..n], &want[..k]);
+        prop_assert!(work as usize >= s.len().saturating_sub(2));
+    }
+
+    /// Over a subset of the samples (every third, and both ends), every chosen vertex is within
+    /// epsilon of the result at its own time, both ends are kept and the masses sum to 1.
+    #[test]
+    fn resimplify_keeps_every_vertex_within_epsilon(s in series(), eps in epsilon()) {
+        let mut pts: Vec<Feature> = s
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i % 3 == 0 || *i + 1 == s.len())
+            .map(|(i, &p)| Feature::new(p, i as f32, 0.0))
+            .collect();
+        let before = pts.clone();
+        let span = before.last().unwrap().t.max(1.0);
+        let (n, _) = resimplify(&mut pts, eps);
+        let f = &pts[..n];
+        prop_assert_eq!(f[0].p, before[0].p);
+        prop_assert_eq!(f[n - 1].p, before[before.len() - 1].p);
+        let total: f64 = f.iter().map(|x| f64::from(x.m)).sum();
+        prop_assert!((total - 1.0).abs() < 1e-5, "masses sum to {total}");
+        for v in &before {
+            let t = if before.len() > 1 { v.t / span } else { 0.0 };
+            let seg = f.windows(2).find(|w| w[0].t <= t && t <= w[1].t);
+            let Some(seg) = seg else {
+                prop_assert_eq!(n, 1);
+                continue;
+            };
+            let u = if seg[1].t > seg[0].t { (t - seg[0].t) / (seg[1].t - seg[0].t) } else { 0.0 };
+            let d: f32 = (0..3)
+                .map(|c| {
+                    let e = v.p[c] - (seg[0].p[c] + (seg[1].p[c] - seg[0].p[c]) * u);
+                    e * e
+                })
+                .sum::<f32>()
+                .sqrt();
+            prop_assert!(d <= eps * 1.001 + 1e-3, "vertex at {} is {d} from the result", v.t);
+        }
+    }
 }

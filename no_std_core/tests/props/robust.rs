@@ -6,7 +6,7 @@ use crate::gen;
 use morphmatch_core::distance::{centroid_bound, motion_distance};
 use morphmatch_core::emd::ground_distance;
 use morphmatch_core::error::{Capacity, DistanceError, EmdError, SimplifyError};
-use morphmatch_core::simplify::{key_indices, simplify};
+use morphmatch_core::simplify::{key_indices, resimplify, simplify};
 use morphmatch_core::{Distance, EmdSolver, Feature, Ground, JointKind, Sample};
 use proptest::prelude::*;
 
@@ -37,6 +37,30 @@ fn both_ways(a: &[Feature], b: &[Feature], want: EmdError) {
 }
 
 // ---- simplify ----
+
+#[test]
+fn resimplify_bad_points_neither_panic_nor_loop() {
+    let bad = [f32::NAN, f32::INFINITY, f32::NEG_INFINITY];
+    for &x in &bad {
+        for which in 0..3 {
+            // A bad sample, a bad time, or times out of order.
+            let mut f: Vec<Feature> = (0..7)
+                .map(|i| Feature::new([i as f32, (i * i) as f32, 0.0], i as f32, 0.0))
+                .collect();
+            match which {
+                0 => f[3].p[1] = x,
+                1 => f[3].t = x,
+                _ => f[3].t = 9.0,
+            }
+            let (n, _) = resimplify(&mut f, 0.5);
+            assert!((1..=7).contains(&n), "{n}");
+        }
+    }
+    assert_eq!(resimplify(&mut [], 1.0).0, 0);
+    let mut one = [Feature::new([1.0; 3], 0.0, 0.0)];
+    assert_eq!(resimplify(&mut one, 1.0), (1, 0));
+    assert_eq!(one[0].m, 1.0);
+}
 
 #[test]
 fn simplify_empty() {

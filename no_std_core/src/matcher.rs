@@ -33,6 +33,10 @@
 //! [`FeatureMode::Batch`] computes the window features by batch Douglas-Peucker over the raw
 //! samples of the window instead (a ring of `R` frames must be configured): it exists to check
 //! that incremental features give the same events.
+//! [`MatcherConfig::refine`] is between the two: the simplifiers run at a fraction of epsilon
+//! and each window's points are simplified again by Douglas-Peucker at epsilon, which costs a
+//! DP over the window's points per window and joint, O(P) per split level (charged to the
+//! budget per point visited), and more key points.
 //!
 //! # Cost of a frame
 //!
@@ -473,8 +477,9 @@ impl<
     /// frames (the longest template at the largest scale) or key points than the capacities;
     /// [`StreamError::BadConfig`] for a zero hop, no or bad scales, a template under 2 frames,
     /// a non-finite threshold, weight, lambda or epsilon, batch mode without a large enough
-    /// raw ring, a refinement outside `(0, 1]` or outside incremental mode, a bad competition overlap, or SPRING with a template lacking SPRING frames or a
-    /// finite non-negative SPRING threshold; `CapacityExceeded` with
+    /// raw ring, a refinement outside `(0, 1]` or outside incremental mode, a bad competition
+    /// overlap, or SPRING with a template lacking SPRING frames or a finite non-negative
+    /// SPRING threshold; `CapacityExceeded` with
     /// [`Capacity::SpringFrames`] when SPRING frames exceed `M`.
     pub fn new(templates: &'t T, cfg: MatcherConfig) -> Result<Self, StreamError> {
         #[allow(clippy::let_unit_value)]

@@ -267,29 +267,34 @@ pub fn resimplify(points: &mut [Feature], epsilon: f32) -> (usize, u32) {
         // The leftmost unfinished segment is split, or finished (as `dp`'s sweep).
         let mut a = 0;
         while a + 1 < n {
-            let b = (a + 1..n).find(|&i| points[i].m != 0.0).unwrap_or(n - 1);
-            let (pa, pb) = (points[a].p, points[b].p);
-            let span = points[b].t - points[a].t;
+            let b = match points[a + 1..].iter().position(|f| f.m != 0.0) {
+                Some(off) => a + 1 + off,
+                None => n - 1,
+            };
+            let (ta, pa, pb) = (points[a].t, points[a].p, points[b].p);
+            let span = points[b].t - ta;
             let d = [
                 (pb[0] - pa[0]) / span,
                 (pb[1] - pa[1]) / span,
                 (pb[2] - pa[2]) / span,
             ];
-            let mut best: Option<(usize, f32)> = None;
-            for (i, v) in points.iter().enumerate().take(b).skip(a + 1) {
-                let k = v.t - points[a].t;
+            let (mut best, mut best_dev) = (0, f32::NEG_INFINITY);
+            for (off, v) in points[a + 1..b].iter().enumerate() {
+                let k = v.t - ta;
                 let e0 = v.p[0] - (pa[0] + d[0] * k);
                 let e1 = v.p[1] - (pa[1] + d[1] * k);
                 let e2 = v.p[2] - (pa[2] + d[2] * k);
                 let dev = e0 * e0 + e1 * e1 + e2 * e2;
-                if best.is_none_or(|(_, b)| dev > b) {
-                    best = Some((i, dev));
+                // The first NaN stands as `farthest`'s would (`dev > best` is false after it).
+                if off == 0 || dev > best_dev {
+                    (best, best_dev) = (a + 1 + off, dev);
                 }
             }
             work = work.saturating_add((b - a) as u32);
-            match best {
-                Some((i, dev)) if dev > eps2 => points[i].m = 1.0,
-                _ => a = b,
+            if b > a + 1 && best_dev > eps2 {
+                points[best].m = 1.0;
+            } else {
+                a = b;
             }
         }
     }

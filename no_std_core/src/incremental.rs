@@ -421,11 +421,7 @@ impl<const P: usize> Incremental<P> {
         end: &KeyPoint,
         out: &mut [Feature],
     ) -> Result<usize, StreamError> {
-        let n = self.points_to(start, end, out)?;
-        let span = frames_f32(end.frame - start);
-        for f in out[..n].iter_mut() {
-            f.t /= span;
-        }
+        let n = self.points_to(start, end, frames_f32(end.frame - start), out)?;
         assign_masses(&mut out[..n]);
         Ok(n)
     }
@@ -445,16 +441,20 @@ impl<const P: usize> Incremental<P> {
         epsilon: f32,
         out: &mut [Feature],
     ) -> Result<(usize, u32), StreamError> {
-        let n = self.points_to(start, end, out)?;
+        // Offsets divided by 1, exactly: whole frames, as `resimplify` takes them.
+        let n = self.points_to(start, end, 1.0, out)?;
         Ok(resimplify(&mut out[..n], epsilon))
     }
 
     /// The window's points (the polyline's value at `start`, the key points strictly inside,
-    /// the end point) into `out`, `t` their frame offsets from `start`, masses 0.
+    /// the end point) into `out`, `t` their frame offsets from `start` divided by `span`,
+    /// masses 0.
+    #[inline(always)]
     fn points_to(
         &self,
         start: u64,
         end: &KeyPoint,
+        span: f32,
         out: &mut [Feature],
     ) -> Result<usize, StreamError> {
         let lo = self.reach(start, end)?;
@@ -466,7 +466,7 @@ impl<const P: usize> Incremental<P> {
                 what: Capacity::KeyPoints,
                 capacity: cap,
             })?;
-            *slot = Feature::new(p, frames_f32(frame - start), 0.0);
+            *slot = Feature::new(p, frames_f32(frame - start) / span, 0.0);
             n += 1;
             Ok(())
         };

@@ -393,8 +393,6 @@ pub struct Matcher<
     weights: [f32; J],
     grounds: [Ground; J],
     eps2: f32,
-    /// The simplifiers' squared tolerance: `eps2`, or `refine²` times it.
-    simp_eps2: f32,
     unwrap: [[AngleUnwrapper; 3]; J],
     simp: [Incremental<P>; J],
     /// Timestamps of the last `W` frames, by frame number modulo `W`.
@@ -616,10 +614,6 @@ impl<
             weights,
             grounds,
             eps2: eps * eps,
-            simp_eps2: match cfg.refine {
-                Some(f) => (f * eps) * (f * eps),
-                None => eps * eps,
-            },
             unwrap: [[AngleUnwrapper::new(); 3]; J],
             simp: [Self::FRESH; J],
             times: [Instant::ZERO; W],
@@ -705,6 +699,11 @@ impl<
         self.next += 1;
         self.stats.frames += 1;
         self.times[(frame % W as u64) as usize] = time;
+        // The simplifiers' squared tolerance: refined features simplify at a fraction of it.
+        let eps2 = match self.cfg.refine {
+            Some(f) => self.eps2 * (f * f),
+            None => self.eps2,
+        };
         for (j, s) in joints.iter().enumerate() {
             let mut p = *s;
             if self.grounds[j].kind == JointKind::Angle {
@@ -716,7 +715,7 @@ impl<
             if self.cfg.metric == Metric::Spring {
                 continue;
             }
-            self.simp[j].push(frame, p, self.simp_eps2);
+            self.simp[j].push(frame, p, eps2);
             if R > 0 {
                 self.raw[(frame % R as u64) as usize][j] = p;
             }

@@ -206,8 +206,8 @@ pub fn stream_error(e: StreamError, cfg: &MatcherConfig) -> crate::cli::Error {
             },
             Some(f),
         ) => crate::cli::Error::new(format!(
-            "{e}: --refine {f} keeps key points at {f} of epsilon, more than {capacity} a joint \
-             over a window here; a larger --refine keeps fewer"
+            "{e} (--refine {f} simplifies at {f} of epsilon, which keeps more than {capacity} \
+             key points a joint over a window here; a larger --refine keeps fewer)"
         )),
         _ => crate::cli::Error::new(e),
     }

@@ -107,8 +107,9 @@ pub struct MatchArgs {
     /// each window again by Douglas-Peucker at epsilon (F in (0, 1]).
     ///
     /// The smaller F, the nearer the events are to --batch's (README, "Incremental against
-    /// batch features": 12 of 23 events differ without, 1 of 22 at 0.05), at the price of more
-    /// key points and a Douglas-Peucker pass per window and joint.
+    /// batch features": on the bundled clips 54% of the events differ without, 9% at 0.1), at
+    /// the price of more key points (too many is an error) and a Douglas-Peucker pass per
+    /// window and joint (about 4 times the cost at 0.1).
     #[arg(long, value_name = "F", value_parser = fraction, conflicts_with = "batch")]
     pub refine: Option<f32>,
 

@@ -81,11 +81,13 @@ fn differences(a: &[SpotEvent], b: &[SpotEvent]) -> (usize, usize) {
     (differ + unmatched, a.len() + unmatched)
 }
 
-/// Differing events of the mode against batch features, and all events, over the bundled clips.
+/// Differing events of the mode against batch features, and all events, over the bundled clips;
+/// the events are printed unless `quiet`.
 fn against_batch(
     set: &TemplateSet,
     clips: &[(String, Clip)],
     refine: Option<f32>,
+    quiet: bool,
 ) -> (usize, usize) {
     let (mut differ, mut total) = (0, 0);
     for (name, clip) in clips {
@@ -109,11 +111,13 @@ fn against_batch(
                 .collect::<Vec<_>>()
                 .join(" ")
         };
-        eprintln!(
-            "{name} {refine:?}: inc [{}]\n{name}: bat [{}]",
-            show(&runs[0]),
-            show(&runs[1])
-        );
+        if !quiet {
+            eprintln!(
+                "{name} {refine:?}: inc [{}]\n{name}: bat [{}]",
+                show(&runs[0]),
+                show(&runs[1])
+            );
+        }
         let (d, t) = differences(&runs[0], &runs[1]);
         differ += d;
         total += t;
@@ -121,12 +125,41 @@ fn against_batch(
     (differ, total)
 }
 
+/// The same count over more template sets (1 to 3 cuts a clip, thresholds at 0.5 to 0.7 of the
+/// nearest other template), plain and refined: `cargo test --release --test it -- --ignored
+/// equivalence_over_template_sets --nocapture` prints the table of the README.
+#[test]
+#[ignore = "a survey: 27 matcher runs a mode over the bundled clips, for the README's figures"]
+fn equivalence_over_template_sets() {
+    let clips = clips();
+    let modes = [None, Some(0.1), Some(0.05)];
+    let mut sums = [(0usize, 0usize); 3];
+    for per in [1usize, 2, 3] {
+        for factor in [0.5f32, 0.6, 0.7] {
+            let set = cut_templates(&clips, per, 16, factor).unwrap();
+            let mut row = format!("{per} a clip, x{factor}:");
+            for (i, f) in modes.iter().enumerate() {
+                let (d, t) = against_batch(&set, &clips, *f, true);
+                sums[i].0 += d;
+                sums[i].1 += t;
+                row += &format!("  {f:?} {d} of {t}");
+            }
+            println!("{row}");
+        }
+    }
+    println!("all: {sums:?} (plain, refined 0.1, refined 0.05)");
+    assert!(
+        sums[1].0 * 2 < sums[0].0 && sums[2].0 * 2 < sums[0].0,
+        "{sums:?}"
+    );
+}
+
 #[test]
 fn incremental_and_batch_features_give_the_same_events() {
     let clips = clips();
     // One template from the middle of each bundled clip, at 0.6 of its nearest other template.
     let set = cut_templates(&clips, 1, 8, 0.6).unwrap();
-    let (differ, total) = against_batch(&set, &clips, None);
+    let (differ, total) = against_batch(&set, &clips, None, false);
     eprintln!("incremental vs batch: {differ} of {total} events differ");
     assert!(total >= 8);
     // Issue 5 asks for fewer than 2%. Opening-window key points differ from batch DP's by about
@@ -138,8 +171,9 @@ fn incremental_and_batch_features_give_the_same_events() {
         "{differ} of {total} events differ"
     );
     // Refined features (the simplifiers at a twentieth of epsilon, each window simplified again
-    // at epsilon) come near batch DP's: measured 1 of 22.
-    let (differ, total) = against_batch(&set, &clips, Some(0.05));
+    // at epsilon) come nearer batch DP's: measured 1 of 22 here, 27 of 220 over the nine
+    // template sets of `equivalence_over_template_sets` (plain: 117 of 215).
+    let (differ, total) = against_batch(&set, &clips, Some(0.05), false);
     eprintln!("refined (0.05) vs batch: {differ} of {total} events differ");
     assert!(total >= 8);
     assert!(

@@ -254,6 +254,7 @@ pub fn assign_masses(features: &mut [Feature]) {
 /// `epsilon + e` of the result. Vertices are marked through their masses while it works. Does
 /// not allocate or panic; offsets that are not finite or not increasing give an unspecified
 /// subset of the points, never an out-of-bounds access.
+#[inline(never)]
 pub fn resimplify(points: &mut [Feature], epsilon: f32) -> (usize, u32) {
     let n = points.len();
     let mut work = 0u32;

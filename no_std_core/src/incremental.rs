@@ -574,6 +574,29 @@ mod tests {
         assert!(shortened > pushes / 10, "{shortened} of {pushes}");
     }
 
+    /// Window features `f` of `samples` (frame `frame` the last): times from 0 to 1, masses
+    /// summing to 1, and every sample within `tol` of the piecewise-linear features at its time.
+    fn assert_window_holds(f: &[Feature], samples: &[Sample], tol: f32, frame: usize) {
+        let n = f.len();
+        assert_eq!((f[0].t, f[n - 1].t), (0.0, 1.0));
+        let total: f32 = f.iter().map(|f| f.m).sum();
+        assert!((total - 1.0).abs() < 1e-5);
+        let span = (samples.len() - 1) as f32;
+        for (k, s) in samples.iter().enumerate() {
+            let t = k as f32 / span;
+            let seg = f.windows(2).find(|w| w[0].t <= t && t <= w[1].t).unwrap();
+            let u = if seg[1].t > seg[0].t {
+                (t - seg[0].t) / (seg[1].t - seg[0].t)
+            } else {
+                0.0
+            };
+            assert!(
+                dev(*s, seg[0].p, seg[1].p, u) <= tol * 1.001 + 1e-4,
+                "frame {frame} sample {k}"
+            );
+        }
+    }
+
     #[test]
     fn every_sample_within_epsilon_of_the_window_curve() {
         let eps = 2.0f32;
@@ -596,25 +619,8 @@ mod tests {
             }
             let start = (i - 60) as u64;
             let n = inc.window(start, &mut out).unwrap();
-            let f = &out[..n];
-            assert_eq!(f[0].t, 0.0);
-            assert_eq!(f[n - 1].t, 1.0);
-            let total: f32 = f.iter().map(|f| f.m).sum();
-            assert!((total - 1.0).abs() < 1e-5);
             // Every sample of the window lies within eps of the piecewise-linear features.
-            for (k, s) in series[start as usize..=i].iter().enumerate() {
-                let t = k as f32 / 60.0;
-                let seg = f.windows(2).find(|w| w[0].t <= t && t <= w[1].t).unwrap();
-                let u = if seg[1].t > seg[0].t {
-                    (t - seg[0].t) / (seg[1].t - seg[0].t)
-                } else {
-                    0.0
-                };
-                assert!(
-                    dev(*s, seg[0].p, seg[1].p, u) <= eps * 1.001 + 1e-4,
-                    "frame {i} sample {k}"
-                );
-            }
+            assert_window_holds(&out[..n], &series[start as usize..=i], eps, i);
         }
     }
 
@@ -643,23 +649,7 @@ mod tests {
             assert!(n <= m && work as usize >= m - 2);
             refined_points += n;
             fine_points += m;
-            let w = &out[..n];
-            assert_eq!((w[0].t, w[n - 1].t), (0.0, 1.0));
-            let total: f32 = w.iter().map(|f| f.m).sum();
-            assert!((total - 1.0).abs() < 1e-5);
-            for (k, s) in series[start as usize..=i].iter().enumerate() {
-                let t = k as f32 / 60.0;
-                let seg = w.windows(2).find(|p| p[0].t <= t && t <= p[1].t).unwrap();
-                let u = if seg[1].t > seg[0].t {
-                    (t - seg[0].t) / (seg[1].t - seg[0].t)
-                } else {
-                    0.0
-                };
-                assert!(
-                    dev(*s, seg[0].p, seg[1].p, u) <= (1.0 + f) * eps * 1.001 + 1e-4,
-                    "frame {i} sample {k}"
-                );
-            }
+            assert_window_holds(&out[..n], &series[start as usize..=i], (1.0 + f) * eps, i);
         }
         // The refinement does drop the finer simplifier's extra points.
         assert!(

@@ -1312,6 +1312,7 @@ impl<
     /// window scratch; returns the refinement's work ([`MatcherConfig::refine`], else 0).
     fn window_features(&mut self, start: u64, end: u64) -> Result<u32, StreamError> {
         let slot = usize::from(self.queue_head);
+        let eps = crate::float::sqrtf(self.eps2);
         let mut work = 0u32;
         for j in 0..self.joints {
             self.win_len[j] = match self.cfg.mode {
@@ -1321,7 +1322,6 @@ impl<
                         p: self.ends[slot].1[j],
                     };
                     if self.cfg.refine.is_some() {
-                        let eps = crate::float::sqrtf(self.eps2);
                         let (n, w) =
                             self.simp[j].refined_window_to(start, &end, eps, &mut self.win[j])?;
                         work = work.saturating_add(w);
@@ -1335,7 +1335,6 @@ impl<
                     for (i, f) in (start..=end).enumerate() {
                         self.batch[i] = self.raw[(f % R as u64) as usize][j];
                     }
-                    let eps = crate::float::sqrtf(self.eps2);
                     simplify(&self.batch[..len], eps, &mut self.win[j]).map_err(|_| {
                         StreamError::CapacityExceeded {
                             what: Capacity::KeyPoints,

@@ -90,25 +90,35 @@ fn validate(samples: &[Sample], epsilon: f32) -> Result<(), SimplifyError> {
     Ok(())
 }
 
+/// The chord from `pa` to `pb`, `span` frames apart, as a change per frame.
+#[inline]
+fn chord_slope(pa: Sample, pb: Sample, span: f32) -> [f32; 3] {
+    [
+        (pb[0] - pa[0]) / span,
+        (pb[1] - pa[1]) / span,
+        (pb[2] - pa[2]) / span,
+    ]
+}
+
+/// The squared deviation of `s`, `k` frames after the chord's start `pa`, from the chord of
+/// slope `d` at the same time.
+#[inline]
+fn chord_dev2(s: Sample, pa: Sample, d: [f32; 3], k: f32) -> f32 {
+    let e0 = s[0] - (pa[0] + d[0] * k);
+    let e1 = s[1] - (pa[1] + d[1] * k);
+    let e2 = s[2] - (pa[2] + d[2] * k);
+    e0 * e0 + e1 * e1 + e2 * e2
+}
+
 /// The sample between `a` and `b` (exclusive) farthest from the chord `a`-`b` at the same time,
 /// with its squared deviation; `None` when `b == a + 1`.
 #[inline]
 fn farthest(samples: &[Sample], a: usize, b: usize) -> Option<(usize, f32)> {
     let pa = samples[a];
-    let pb = samples[b];
-    let span = (b - a) as f32;
-    let d = [
-        (pb[0] - pa[0]) / span,
-        (pb[1] - pa[1]) / span,
-        (pb[2] - pa[2]) / span,
-    ];
+    let d = chord_slope(pa, samples[b], (b - a) as f32);
     let mut best: Option<(usize, f32)> = None;
     for (off, s) in samples[a + 1..b].iter().enumerate() {
-        let k = (off + 1) as f32;
-        let e0 = s[0] - (pa[0] + d[0] * k);
-        let e1 = s[1] - (pa[1] + d[1] * k);
-        let e2 = s[2] - (pa[2] + d[2] * k);
-        let dev = e0 * e0 + e1 * e1 + e2 * e2;
+        let dev = chord_dev2(*s, pa, d, (off + 1) as f32);
         if best.is_none_or(|(_, b)| dev > b) {
             best = Some((a + 1 + off, dev));
         }
@@ -272,20 +282,11 @@ pub fn resimplify(points: &mut [Feature], epsilon: f32) -> (usize, u32) {
                 Some(off) => a + 1 + off,
                 None => n - 1,
             };
-            let (ta, pa, pb) = (points[a].t, points[a].p, points[b].p);
-            let span = points[b].t - ta;
-            let d = [
-                (pb[0] - pa[0]) / span,
-                (pb[1] - pa[1]) / span,
-                (pb[2] - pa[2]) / span,
-            ];
+            let (ta, pa) = (points[a].t, points[a].p);
+            let d = chord_slope(pa, points[b].p, points[b].t - ta);
             let (mut best, mut best_dev) = (0, f32::NEG_INFINITY);
             for (off, v) in points[a + 1..b].iter().enumerate() {
-                let k = v.t - ta;
-                let e0 = v.p[0] - (pa[0] + d[0] * k);
-                let e1 = v.p[1] - (pa[1] + d[1] * k);
-                let e2 = v.p[2] - (pa[2] + d[2] * k);
-                let dev = e0 * e0 + e1 * e1 + e2 * e2;
+                let dev = chord_dev2(v.p, pa, d, v.t - ta);
                 // The first NaN stands as `farthest`'s would (`dev > best` is false after it).
                 if off == 0 || dev > best_dev {
                     (best, best_dev) = (a + 1 + off, dev);

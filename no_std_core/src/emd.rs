@@ -1168,8 +1168,8 @@ fn mass_total_fixed(s: &[Feature]) -> Option<f32> {
 
 impl Extent {
     /// Validate a set's masses and coordinates and summarise it. The mass is summed exactly
-    /// ([`mass_total`]) and rounded once, so that two orderings of the same masses give the same
-    /// total and identical sets normalise to identical masses.
+    /// (in fixed point on Arm, else in f64) and rounded once, so that two orderings of the same
+    /// masses give the same total and identical sets normalise to identical masses.
     ///
     /// # Errors
     /// [`EmdError::NonFinite`], [`EmdError::BadMass`], as [`EmdSolver::emd`] reports them.

@@ -9,7 +9,7 @@ use morphmatch::spotting::{
     cut_templates, demo_clips, new_matcher, replay, SpotEvent, TemplateSet,
 };
 use morphmatch_core::incremental::Incremental;
-use morphmatch_core::matcher::{FeatureMode, MatcherConfig};
+use morphmatch_core::matcher::{Competition, FeatureMode, MatcherConfig};
 use morphmatch_core::motion::Feature;
 
 const DEMO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/cmu-demo");
@@ -63,33 +63,57 @@ fn incremental_windows_hold_every_sample_within_epsilon() {
     assert!(checked > 1_000_000, "checked {checked} samples");
 }
 
-/// Events of the same template decided within 0.25 s of each other are paired (one to one);
-/// returns the unpaired of both lists and the count of all events (pairs counted once).
-fn differences(a: &[SpotEvent], b: &[SpotEvent]) -> (usize, usize) {
+/// How two runs' events differ: events of the same template decided within 0.25 s of each other
+/// are paired (one to one).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Differences {
+    /// Events of either run without a pair.
+    differ: usize,
+    /// Of those, events within a tenth of their threshold (`ratio` at least 0.9).
+    near: usize,
+    /// All events, pairs counted once.
+    total: usize,
+}
+
+impl std::ops::AddAssign for Differences {
+    fn add_assign(&mut self, o: Self) {
+        self.differ += o.differ;
+        self.near += o.near;
+        self.total += o.total;
+    }
+}
+
+fn differences(a: &[SpotEvent], b: &[SpotEvent]) -> Differences {
     let mut used = vec![false; b.len()];
-    let mut differ = 0;
+    let mut unpaired = Vec::new();
     for e in a {
         let hit = b.iter().enumerate().position(|(i, x)| {
             !used[i] && x.template == e.template && (x.decided_s - e.decided_s).abs() <= 0.25
         });
         match hit {
             Some(i) => used[i] = true,
-            None => differ += 1,
+            None => unpaired.push(e),
         }
     }
-    let unmatched = used.iter().filter(|u| !**u).count();
-    (differ + unmatched, a.len() + unmatched)
+    let before = unpaired.len();
+    unpaired.extend(b.iter().zip(&used).filter(|(_, u)| !**u).map(|(x, _)| x));
+    Differences {
+        differ: unpaired.len(),
+        near: unpaired.iter().filter(|e| e.ratio >= 0.9).count(),
+        total: a.len() + unpaired.len() - before,
+    }
 }
 
-/// Differing events of the mode against batch features, and all events, over the bundled clips;
-/// the events are printed unless `quiet`.
+/// The differences of the mode against batch features over the bundled clips, the matcher set
+/// as `base` otherwise; the events are printed unless `quiet`.
 fn against_batch(
     set: &TemplateSet,
     clips: &[(String, Clip)],
+    base: MatcherConfig,
     refine: Option<f32>,
     quiet: bool,
-) -> (usize, usize) {
-    let (mut differ, mut total) = (0, 0);
+) -> Differences {
+    let mut sum = Differences::default();
     for (name, clip) in clips {
         let mut runs = Vec::new();
         for (mode, refine) in [
@@ -97,10 +121,9 @@ fn against_batch(
             (FeatureMode::Batch, None),
         ] {
             let cfg = MatcherConfig {
-                hop: 4,
                 mode,
                 refine,
-                ..MatcherConfig::default()
+                ..base
             };
             let mut m = new_matcher(set, cfg).unwrap();
             runs.push(replay(&mut m, clip).unwrap().events);
@@ -118,40 +141,68 @@ fn against_batch(
                 show(&runs[1])
             );
         }
-        let (d, t) = differences(&runs[0], &runs[1]);
-        differ += d;
-        total += t;
+        sum += differences(&runs[0], &runs[1]);
     }
-    (differ, total)
+    sum
+}
+
+/// The test's matcher: hop 4, no competition, no motion gate.
+fn test_config() -> MatcherConfig {
+    MatcherConfig {
+        hop: 4,
+        ..MatcherConfig::default()
+    }
+}
+
+/// The matcher as `spot` runs it by default at 120 Hz: hop 2, competition held 0.3 s, motion
+/// gate 2.
+fn cli_config() -> MatcherConfig {
+    MatcherConfig {
+        hop: 2,
+        compete: Some(Competition {
+            hold: 36,
+            ..Competition::default()
+        }),
+        motion_gate: Some(2.0),
+        ..MatcherConfig::default()
+    }
 }
 
 /// The same count over more template sets (1 to 3 cuts a clip, thresholds at 0.5 to 0.7 of the
-/// nearest other template), plain and refined: `cargo test --release --test it -- --ignored
-/// equivalence_over_template_sets --nocapture` prints the table of the README.
+/// nearest other template), plain and refined, with the test's matcher and with the CLI's:
+/// `cargo test --release --test it -- --ignored equivalence_over_template_sets --nocapture`
+/// prints the table of the README.
 #[test]
-#[ignore = "a survey: 27 matcher runs a mode over the bundled clips, for the README's figures"]
+#[ignore = "a survey: 54 matcher runs a mode over the bundled clips, for the README's figures"]
 fn equivalence_over_template_sets() {
     let clips = clips();
     let modes = [None, Some(0.1), Some(0.05)];
-    let mut sums = [(0usize, 0usize); 3];
-    for per in [1usize, 2, 3] {
-        for factor in [0.5f32, 0.6, 0.7] {
-            let set = cut_templates(&clips, per, 16, factor).unwrap();
-            let mut row = format!("{per} a clip, x{factor}:");
-            for (i, f) in modes.iter().enumerate() {
-                let (d, t) = against_batch(&set, &clips, *f, true);
-                sums[i].0 += d;
-                sums[i].1 += t;
-                row += &format!("  {f:?} {d} of {t}");
+    for (what, base) in [("test", test_config()), ("cli", cli_config())] {
+        let mut sums = [Differences::default(); 3];
+        for per in [1usize, 2, 3] {
+            for factor in [0.5f32, 0.6, 0.7] {
+                let set = cut_templates(&clips, per, 16, factor).unwrap();
+                let mut row = format!("{what}: {per} a clip, x{factor}:");
+                for (i, f) in modes.iter().enumerate() {
+                    let d = against_batch(&set, &clips, base, *f, true);
+                    sums[i] += d;
+                    row += &format!("  {f:?} {} of {}", d.differ, d.total);
+                }
+                println!("{row}");
             }
-            println!("{row}");
         }
+        for (f, d) in modes.iter().zip(&sums) {
+            println!(
+                "{what} matcher, {f:?}: {} of {} events differ, {} of them within a tenth of \
+                 their threshold",
+                d.differ, d.total, d.near
+            );
+        }
+        assert!(
+            sums[1].differ * 2 < sums[0].differ && sums[2].differ * 2 < sums[0].differ,
+            "{sums:?}"
+        );
     }
-    println!("all: {sums:?} (plain, refined 0.1, refined 0.05)");
-    assert!(
-        sums[1].0 * 2 < sums[0].0 && sums[2].0 * 2 < sums[0].0,
-        "{sums:?}"
-    );
 }
 
 #[test]
@@ -159,7 +210,7 @@ fn incremental_and_batch_features_give_the_same_events() {
     let clips = clips();
     // One template from the middle of each bundled clip, at 0.6 of its nearest other template.
     let set = cut_templates(&clips, 1, 8, 0.6).unwrap();
-    let (differ, total) = against_batch(&set, &clips, None, false);
+    let Differences { differ, total, .. } = against_batch(&set, &clips, test_config(), None, false);
     eprintln!("incremental vs batch: {differ} of {total} events differ");
     assert!(total >= 8);
     // Issue 5 asks for fewer than 2%. Opening-window key points differ from batch DP's by about
@@ -173,7 +224,8 @@ fn incremental_and_batch_features_give_the_same_events() {
     // Refined features (the simplifiers at a twentieth of epsilon, each window simplified again
     // at epsilon) come nearer batch DP's: measured 1 of 22 here, 27 of 220 over the nine
     // template sets of `equivalence_over_template_sets` (plain: 117 of 215).
-    let (differ, total) = against_batch(&set, &clips, Some(0.05), false);
+    let Differences { differ, total, .. } =
+        against_batch(&set, &clips, test_config(), Some(0.05), false);
     eprintln!("refined (0.05) vs batch: {differ} of {total} events differ");
     assert!(total >= 8);
     assert!(

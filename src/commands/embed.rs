@@ -117,7 +117,9 @@ struct Recording {
 
 /// Run `embed`.
 pub fn run(a: &EmbedArgs) -> Result<u8, Error> {
-    if a.matching.metric != MetricArg::Emd || a.matching.batch || a.matching.threshold_scale != 1.0
+    if a.matching.metric != MetricArg::Emd
+        || a.matching.matcher.batch
+        || a.matching.threshold_scale != 1.0
     {
         return Err(Error::new(
             "the firmware runs the EMD metric with incremental features and the pack's \

@@ -214,7 +214,7 @@ fn report_json(
     serde_json::json!({
         "metric": format!("{:?}", a.matching.metric).to_lowercase(),
         "tolerance_s": a.tolerance,
-        "compete": !a.matching.no_compete,
+        "compete": !a.matching.matcher.no_compete,
         "calibration": cal.map(|sw| serde_json::json!({
             "factor": sw.factor,
             "train_macro_f1": sw.points.iter().map(|(f, v)| serde_json::json!({"factor": f, "f1": v})).collect::<Vec<_>>(),
@@ -240,7 +240,11 @@ fn print_report(
         pack.display(),
         a.matching.metric,
         a.tolerance,
-        if a.matching.no_compete { "off" } else { "on" },
+        if a.matching.matcher.no_compete {
+            "off"
+        } else {
+            "on"
+        },
         match cal {
             Some(sw) => format!("the pack's x {} (calibrated on --train)", sw.factor),
             None => "from the pack".into(),

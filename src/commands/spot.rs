@@ -57,7 +57,7 @@ pub enum MetricArg {
     Spring,
 }
 
-/// Matcher flags shared by `spot` and `eval-spot`.
+/// Matcher flags shared by `spot`, `eval-spot`, `watch` and `embed`.
 #[derive(Debug, Clone, Args)]
 pub struct MatchArgs {
     /// The distance: emd or spring.
@@ -67,6 +67,19 @@ pub struct MatchArgs {
     #[arg(long, value_name = "METRIC", value_enum, default_value_t = MetricArg::Emd)]
     pub metric: MetricArg,
 
+    /// Multiply every template's threshold by this (tighter below 1).
+    #[arg(long, value_name = "F", default_value_t = 1.0, value_parser = nonneg_f32)]
+    pub threshold_scale: f32,
+
+    /// How the matcher evaluates and decides.
+    #[command(flatten)]
+    pub matcher: MatcherArgs,
+}
+
+/// The matcher's evaluation and decision flags: those of `spot`, and those `templates build`
+/// calibrates its thresholds with (so that a pack is calibrated as it will be used).
+#[derive(Debug, Clone, Args)]
+pub struct MatcherArgs {
     /// Let every template fire on its own, without competition.
     ///
     /// By default, events of different templates whose windows overlap by at least
@@ -83,10 +96,6 @@ pub struct MatchArgs {
     /// Share of the shorter window two events must overlap by to compete.
     #[arg(long, value_name = "SHARE", default_value_t = 1.0 / 3.0, value_parser = share)]
     pub overlap: f32,
-
-    /// Multiply every template's threshold by this (tighter below 1).
-    #[arg(long, value_name = "F", default_value_t = 1.0, value_parser = nonneg_f32)]
-    pub threshold_scale: f32,
 
     /// Evaluate every N frames.
     ///
@@ -216,19 +225,31 @@ pub fn parse_pack<'a>(bytes: &'a [u8], path: &Path) -> Result<Pack<'a, TEMPLATES
 /// # Errors
 /// More than [`MAX_SCALES`] scales.
 pub fn matcher_config(m: &MatchArgs, fps: f64) -> Result<MatcherConfig, Error> {
-    let mut cfg = scales_config(m.hop, &m.scales, m.batch)?;
+    let mut cfg = m.matcher.config(fps)?;
     cfg.metric = match m.metric {
         MetricArg::Emd => Metric::Emd,
         MetricArg::Spring => Metric::Spring,
     };
-    cfg.compete = (!m.no_compete).then(|| Competition {
-        hold: (m.hold * fps).round() as u32,
-        overlap: m.overlap,
-    });
-    cfg.motion_gate = (m.motion_gate > 0.0).then_some(m.motion_gate);
-    cfg.budget = (m.budget > 0).then_some(m.budget);
-    cfg.refine = m.refine;
     Ok(cfg)
+}
+
+impl MatcherArgs {
+    /// The matcher settings these flags give for a stream at `fps`, with the EMD metric.
+    ///
+    /// # Errors
+    /// More than [`MAX_SCALES`] scales.
+    pub fn config(&self, fps: f64) -> Result<MatcherConfig, Error> {
+        let m = self;
+        let mut cfg = scales_config(m.hop, &m.scales, m.batch)?;
+        cfg.compete = (!m.no_compete).then(|| Competition {
+            hold: (m.hold * fps).round() as u32,
+            overlap: m.overlap,
+        });
+        cfg.motion_gate = (m.motion_gate > 0.0).then_some(m.motion_gate);
+        cfg.budget = (m.budget > 0).then_some(m.budget);
+        cfg.refine = m.refine;
+        Ok(cfg)
+    }
 }
 
 /// The hop, scales and feature mode of a matcher configuration.
@@ -316,7 +337,7 @@ pub fn run(a: &SpotArgs) -> Result<u8, Error> {
         let st = out.stats;
         eprintln!(
             "morphmatch: {file}: budget {}: {} frames carried an evaluation on, decisions up to {} frames late, {} evaluations dropped",
-            a.matching.budget, st.budget_stops, st.max_lag, st.dropped_evaluations
+            a.matching.matcher.budget, st.budget_stops, st.max_lag, st.dropped_evaluations
         );
     }
     Ok(if out.events.is_empty() {

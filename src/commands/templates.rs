@@ -14,7 +14,7 @@ use morphmatch_core::pack::{validate, Pack};
 use morphmatch_core::simplify::DEFAULT_EPSILON;
 use morphmatch_core::Feature;
 
-use super::spot::{conform, matcher_config, MatchArgs};
+use super::spot::{conform, MatcherArgs};
 use super::ReadArgs;
 use crate::calibrate::{self, Sweep};
 use crate::cli::{Error, EXIT_OK};
@@ -85,12 +85,6 @@ pub struct BuildArgs {
     #[arg(long)]
     pub no_calibrate: bool,
 
-    /// Calibrate (with --truth) with refined features, as `spot --refine F` will spot.
-    ///
-    /// The pack does not record it: give the same --refine to spot, eval-spot and watch.
-    #[arg(long, value_name = "F", value_parser = super::spot::fraction)]
-    pub refine: Option<f32>,
-
     /// Seconds an event may be from its truth point, for the calibration.
     #[arg(long, value_name = "SECONDS", default_value_t = 1.0, value_parser = nonneg_f64)]
     pub tolerance: f64,
@@ -135,6 +129,12 @@ pub struct BuildArgs {
     /// HipCenter unless `--relative-to` names another joint (or `none`).
     #[command(flatten)]
     pub read: ReadArgs,
+
+    /// The matcher the calibration (with --truth) spots with: give the flags `spot`,
+    /// `eval-spot` and `watch` will be given, as thresholds depend on them. The pack does not
+    /// record them.
+    #[command(flatten, next_help_heading = "Matcher (for the calibration)")]
+    pub matcher: MatcherArgs,
 }
 
 /// Arguments of `templates show`.
@@ -363,10 +363,9 @@ fn calibrate_built(
     recs: &[calibrate::Recording],
     truth: &[TruthPoint],
     tolerance: f64,
-    refine: Option<f32>,
+    matcher: &MatcherArgs,
 ) -> Result<(Sweep, Sweep), Error> {
-    let mut cfg = matcher_config(&MatchArgs::default(), built.set.fps)?;
-    cfg.refine = refine;
+    let mut cfg = matcher.config(built.set.fps)?;
     let emd = calibrate::sweep(&built.set, 1.0, cfg, recs, truth, tolerance)?;
     cfg.metric = Metric::Spring;
     let spring = calibrate::sweep(&built.set, 1.0, cfg, recs, truth, tolerance)?;
@@ -421,7 +420,7 @@ fn run_build(a: &BuildArgs) -> Result<u8, Error> {
         if scored.iter().any(|p| recs.iter().any(|r| r.name == p.file)) {
             calibration = Some((
                 recs.len(),
-                calibrate_built(&mut built, &recs, &truth, a.tolerance, a.refine)?,
+                calibrate_built(&mut built, &recs, &truth, a.tolerance, &a.matcher)?,
             ));
         } else {
             eprintln!(

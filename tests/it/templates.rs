@@ -208,6 +208,17 @@ fn build_calibrates_on_every_recording_without_its_own_templates() {
     let pack = tmp("calibrated.mmpk");
     let built = build(&pack, &[]);
     let cal = &built["calibration"];
+    // The calibration spots with the matcher flags given to the build: the defaults given
+    // explicitly change nothing, another matcher gives another sweep.
+    let sweep = |b: &serde_json::Value| b["calibration"]["emd"]["macro_f1"].clone();
+    let explicit = build(
+        &tmp("calibrated-explicit.mmpk"),
+        &["--hop", "2", "--motion-gate", "2", "--hold", "0.3"],
+    );
+    assert_eq!(sweep(&explicit), sweep(&built));
+    let alone = build(&tmp("calibrated-alone.mmpk"), &["--no-compete"]);
+    assert!(sweep(&alone).is_array());
+    assert_ne!(sweep(&alone), sweep(&built), "{alone}");
     // Two templates from two of the four recordings: all four are spotted, each without the
     // templates cut from it.
     assert_eq!(cal["recordings"].as_u64(), Some(4), "{built}");

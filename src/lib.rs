@@ -5,7 +5,7 @@
 //! the Earth Mover's Distance of "Motion Retrieval Based on Energy Morphing" (Tam, Zheng, Corbyn,
 //! Lau). The matching itself lives in the core; this crate never reimplements it.
 //!
-//! Modules: [`cli`] (the command line), [`bench`] (benchmark commands that print figures),
+//! Modules: [`cli`] (the command line), [`mod@bench`] (benchmark commands that print figures),
 //! [`formats`] (BVH, ASF/AMC and delimited-text readers), [`motion`] (the clip model),
 //! [`weights`] (per-joint weights), [`manifest`] (labelled segments), [`commands`] (`info`,
 //! `features`, `convert`, `search`, `eval`, `classify`), [`metric`] (EMD, DTW, US and ED behind

@@ -1,5 +1,5 @@
 //! Retrieval: a database of labelled clips and the k nearest neighbours of a query under a
-//! [`Metric`], with lower bounds skipping full computations.
+//! [`Metric`](crate::metric::Metric), with lower bounds skipping full computations.
 //!
 //! A database is a manifest (`file,start_frame,end_frame,label`, see [`crate::manifest`]) or a
 //! folder: every motion file under it (by extension, `.bvh` and `.amc` by default), whole, the

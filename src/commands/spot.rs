@@ -239,15 +239,14 @@ impl MatcherArgs {
     /// # Errors
     /// More than [`MAX_SCALES`] scales.
     pub fn config(&self, fps: f64) -> Result<MatcherConfig, Error> {
-        let m = self;
-        let mut cfg = scales_config(m.hop, &m.scales, m.batch)?;
-        cfg.compete = (!m.no_compete).then(|| Competition {
-            hold: (m.hold * fps).round() as u32,
-            overlap: m.overlap,
+        let mut cfg = scales_config(self.hop, &self.scales, self.batch)?;
+        cfg.compete = (!self.no_compete).then(|| Competition {
+            hold: (self.hold * fps).round() as u32,
+            overlap: self.overlap,
         });
-        cfg.motion_gate = (m.motion_gate > 0.0).then_some(m.motion_gate);
-        cfg.budget = (m.budget > 0).then_some(m.budget);
-        cfg.refine = m.refine;
+        cfg.motion_gate = (self.motion_gate > 0.0).then_some(self.motion_gate);
+        cfg.budget = (self.budget > 0).then_some(self.budget);
+        cfg.refine = self.refine;
         Ok(cfg)
     }
 }

@@ -4,12 +4,13 @@
 
 use std::path::Path;
 
+use morphmatch::commands::spot::{matcher_config, MatchArgs};
 use morphmatch::motion::Clip;
 use morphmatch::spotting::{
     cut_templates, demo_clips, new_matcher, replay, SpotEvent, TemplateSet,
 };
 use morphmatch_core::incremental::Incremental;
-use morphmatch_core::matcher::{Competition, FeatureMode, MatcherConfig};
+use morphmatch_core::matcher::{FeatureMode, MatcherConfig};
 use morphmatch_core::motion::Feature;
 
 const DEMO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/cmu-demo");
@@ -154,18 +155,10 @@ fn test_config() -> MatcherConfig {
     }
 }
 
-/// The matcher as `spot` runs it by default at 120 Hz: hop 2, competition held 0.3 s, motion
-/// gate 2.
+/// The matcher as `spot` runs it with no flag, for the bundled clips' 120 Hz (hop 2, competition
+/// held 0.3 s, motion gate 2).
 fn cli_config() -> MatcherConfig {
-    MatcherConfig {
-        hop: 2,
-        compete: Some(Competition {
-            hold: 36,
-            ..Competition::default()
-        }),
-        motion_gate: Some(2.0),
-        ..MatcherConfig::default()
-    }
+    matcher_config(&MatchArgs::default(), 120.0).unwrap()
 }
 
 /// The same count over more template sets (1 to 3 cuts a clip, thresholds at 0.5 to 0.7 of the

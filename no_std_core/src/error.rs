@@ -308,9 +308,9 @@ pub enum StreamError {
         /// The capacity that was exceeded.
         capacity: usize,
     },
-    /// The configuration or the templates are unusable (zero hop, no scales, a template of
-    /// under two frames, a window longer than the ring, ...).
-    BadConfig,
+    /// The configuration or the templates are unusable: the [`ConfigError`] names the setting
+    /// and the rule it breaks.
+    BadConfig(ConfigError),
     /// The motion distance failed.
     Distance(DistanceError),
     /// SPRING failed (a bad frame distance).
@@ -329,7 +329,7 @@ impl fmt::Display for StreamError {
             StreamError::CapacityExceeded { what, capacity } => {
                 write!(f, "capacity exceeded: more than {capacity} {what}")
             }
-            StreamError::BadConfig => f.write_str("unusable matcher configuration or templates"),
+            StreamError::BadConfig(e) => write!(f, "unusable matcher configuration: {e}"),
             StreamError::Distance(e) => write!(f, "distance: {e}"),
             StreamError::Spring(e) => write!(f, "spring: {e}"),
         }
@@ -337,6 +337,125 @@ impl fmt::Display for StreamError {
 }
 
 impl core::error::Error for StreamError {}
+
+impl From<ConfigError> for StreamError {
+    fn from(e: ConfigError) -> Self {
+        StreamError::BadConfig(e)
+    }
+}
+
+/// Which setting of a matcher ([`crate::matcher::MatcherConfig`] or its templates) is unusable,
+/// in [`StreamError::BadConfig`]: one variant per check of [`crate::matcher::Matcher::new`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// `scale_count` is 0 or more than [`crate::matcher::MAX_SCALES`].
+    ScaleCount,
+    /// `hop` is 0.
+    Hop,
+    /// A time scale is not finite or outside `(0, 4]`.
+    Scale {
+        /// The scale's index in `scales`.
+        index: usize,
+    },
+    /// The templates' time scale lambda is not finite or is negative.
+    Lambda,
+    /// The templates' Douglas-Peucker tolerance is not finite or is negative.
+    Epsilon,
+    /// The competition's overlap is outside `[0, 1]`.
+    Overlap,
+    /// The motion gate is not finite or is below 1.
+    MotionGate,
+    /// The budget is 0.
+    Budget,
+    /// The refinement is outside `(0, 1]`.
+    Refine,
+    /// A refinement is set outside incremental feature mode.
+    RefineMode,
+    /// A joint's weight is not finite or is negative.
+    Weight {
+        /// The joint.
+        joint: usize,
+    },
+    /// A template is shorter than 2 frames.
+    TemplateFrames {
+        /// The template.
+        template: usize,
+    },
+    /// A template's threshold is not finite.
+    Threshold {
+        /// The template.
+        template: usize,
+    },
+    /// With SPRING, a template's SPRING threshold is not finite or is negative.
+    SpringThreshold {
+        /// The template.
+        template: usize,
+    },
+    /// With SPRING, a template has no SPRING frames.
+    SpringFrames {
+        /// The template.
+        template: usize,
+    },
+    /// Batch feature mode needs a raw ring (`R`) at least as long as the longest window.
+    RawRing {
+        /// Frames the longest window needs.
+        needed: u64,
+        /// The ring's frames.
+        capacity: usize,
+    },
+    /// A template index the template set does not have.
+    NoSuchTemplate {
+        /// The index.
+        template: usize,
+    },
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ConfigError::ScaleCount => {
+                write!(f, "scale count must be 1 to {}", crate::matcher::MAX_SCALES)
+            }
+            ConfigError::Hop => f.write_str("hop must be at least 1"),
+            ConfigError::Scale { index } => {
+                write!(f, "scale {index} must be finite, above 0 and at most 4")
+            }
+            ConfigError::Lambda => f.write_str("lambda must be finite and at least 0"),
+            ConfigError::Epsilon => f.write_str("epsilon must be finite and at least 0"),
+            ConfigError::Overlap => f.write_str("competition overlap must be from 0 to 1"),
+            ConfigError::MotionGate => f.write_str("motion gate must be finite and at least 1"),
+            ConfigError::Budget => f.write_str("budget must be at least 1"),
+            ConfigError::Refine => f.write_str("refine must be above 0 and at most 1"),
+            ConfigError::RefineMode => f.write_str("refine needs incremental features"),
+            ConfigError::Weight { joint } => {
+                write!(f, "weight of joint {joint} must be finite and at least 0")
+            }
+            ConfigError::TemplateFrames { template } => {
+                write!(f, "template {template} must be at least 2 frames long")
+            }
+            ConfigError::Threshold { template } => {
+                write!(f, "threshold of template {template} must be finite")
+            }
+            ConfigError::SpringThreshold { template } => write!(
+                f,
+                "spring threshold of template {template} must be finite and at least 0"
+            ),
+            ConfigError::SpringFrames { template } => {
+                write!(f, "template {template} must have spring frames")
+            }
+            ConfigError::RawRing { needed, capacity } => write!(
+                f,
+                "batch features need a raw ring of at least {needed} frames, not {capacity}"
+            ),
+            ConfigError::NoSuchTemplate { template } => {
+                write!(f, "template {template} does not exist")
+            }
+        }
+    }
+}
+
+impl core::error::Error for ConfigError {}
 
 /// Errors of reading a template pack ([`crate::pack`]). Offsets count bytes from the pack's start.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

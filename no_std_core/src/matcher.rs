@@ -69,7 +69,7 @@
 use crate::distance::{given_bounds, time_bound, Centroid, Distance, JointSum};
 use crate::dtw::FrameMetric;
 use crate::emd::{EmdSolver, Ground};
-use crate::error::{Capacity, StreamError};
+use crate::error::{Capacity, ConfigError, StreamError};
 use crate::incremental::{Incremental, KeyPoint};
 use crate::motion::{AngleUnwrapper, Feature, Instant, JointKind, Sample};
 use crate::pack::Pack;
@@ -147,7 +147,9 @@ impl<const KP: usize> Templates for Pack<'_, KP> {
         self.template(k).map_or(0, |t| t.frames())
     }
     fn features(&self, k: usize, j: usize, out: &mut [Feature]) -> Result<usize, StreamError> {
-        let t = self.template(k).ok_or(StreamError::BadConfig)?;
+        let t = self
+            .template(k)
+            .ok_or(ConfigError::NoSuchTemplate { template: k })?;
         t.features(j, out)
             .map_err(|_| StreamError::CapacityExceeded {
                 what: Capacity::KeyPoints,
@@ -267,6 +269,64 @@ pub struct MatcherConfig {
     pub refine: Option<f32>,
 }
 
+impl MatcherConfig {
+    /// The settings' own checks, in the order [`Matcher::new`] makes them; returns the scales
+    /// in use.
+    ///
+    /// # Errors
+    /// The [`ConfigError`] of the first setting out of range.
+    fn check(&self) -> Result<&[f32], ConfigError> {
+        let scales = self
+            .scales
+            .get(..self.scale_count)
+            .ok_or(ConfigError::ScaleCount)?;
+        if self.hop == 0 {
+            return Err(ConfigError::Hop);
+        }
+        if scales.is_empty() {
+            return Err(ConfigError::ScaleCount);
+        }
+        if let Some(index) = scales
+            .iter()
+            .position(|s| !(s.is_finite() && *s > 0.0 && *s <= 4.0))
+        {
+            return Err(ConfigError::Scale { index });
+        }
+        Ok(scales)
+    }
+
+    /// The checks of the optional settings (competition, motion gate, budget, refinement), in
+    /// [`Matcher::new`]'s order, after the templates' lambda and epsilon.
+    ///
+    /// # Errors
+    /// The [`ConfigError`] of the first setting out of range.
+    fn check_options(&self) -> Result<(), ConfigError> {
+        if let Some(c) = self.compete {
+            if !(0.0..=1.0).contains(&c.overlap) {
+                return Err(ConfigError::Overlap);
+            }
+        }
+        if self
+            .motion_gate
+            .is_some_and(|g| !(g.is_finite() && g >= 1.0))
+        {
+            return Err(ConfigError::MotionGate);
+        }
+        if self.budget == Some(0) {
+            return Err(ConfigError::Budget);
+        }
+        if let Some(f) = self.refine {
+            if !(f > 0.0 && f <= 1.0) {
+                return Err(ConfigError::Refine);
+            }
+            if self.mode != FeatureMode::Incremental {
+                return Err(ConfigError::RefineMode);
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Default for MatcherConfig {
     /// Hop 1, scales 0.8, 1 and 1.25 (DESIGN.md), refractory half a template, incremental, EMD,
     /// no competition.
@@ -343,7 +403,7 @@ struct Track {
     d2: f32,
     /// The window of `d1`: the times of its first and last frames (taken when it was
     /// evaluated: the ring of times may have moved past its start by the decision), its scale.
-    win1: (Instant, Instant, f32),
+    win1: Window,
     quiet_until: u64,
 }
 
@@ -361,13 +421,36 @@ const TEMPLATE_WORK: u32 = 2;
 struct Active<const J: usize> {
     k: usize,
     /// Its first and last frames' times and its scale.
-    window: (Instant, Instant, f32),
+    window: Window,
     sum: JointSum,
     /// The joints' lower bounds the sum abandons with.
     lower: [f32; J],
 }
 
-const NO_WINDOW: (Instant, Instant, f32) = (Instant::ZERO, Instant::ZERO, 1.0);
+/// A window of the stream as an event reports it: the times of its first and last frames (taken
+/// when it was evaluated: the ring of times may have moved past its start by the decision) and
+/// its time scale.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Window {
+    start: Instant,
+    end: Instant,
+    scale: f32,
+}
+
+/// What an evaluation step knows of the window in `win` across templates: whether
+/// `win_centroids` are its centroids, and the start of the window whose motion is `win_motion`
+/// (computed from the simplifiers, before and without its features: a window every template's
+/// gate rejects is never built).
+struct Scan {
+    centroids_ready: bool,
+    motion_at: Option<u64>,
+}
+
+const NO_WINDOW: Window = Window {
+    start: Instant::ZERO,
+    end: Instant::ZERO,
+    scale: 1.0,
+};
 
 const IDLE: Track = Track {
     d1: f32::INFINITY,
@@ -424,7 +507,7 @@ pub struct Matcher<
     /// most from the other templates first ([`joint_order`]), so that a sum over the bound
     /// stops after fewer joints.
     order: [[u8; J]; K],
-    best: [(f32, (Instant, Instant, f32)); K],
+    best: [(f32, Window); K],
     /// Per template, the scales (bit i: scale i) the current evaluation has still to start, and
     /// the window whose joint sum the budget stopped (its features in `win` and `tpl`).
     pending: [u8; K],
@@ -496,37 +579,15 @@ impl<
                 capacity: K,
             });
         }
-        let scales = cfg
-            .scales
-            .get(..cfg.scale_count)
-            .ok_or(StreamError::BadConfig)?;
-        if cfg.hop == 0
-            || scales.is_empty()
-            || scales
-                .iter()
-                .any(|s| !(s.is_finite() && *s > 0.0 && *s <= 4.0))
-        {
-            return Err(StreamError::BadConfig);
-        }
+        let scales = cfg.check()?;
         let (lambda, eps) = (templates.lambda(), templates.epsilon());
-        if !(lambda.is_finite() && lambda >= 0.0 && eps.is_finite() && eps >= 0.0) {
-            return Err(StreamError::BadConfig);
+        if !(lambda.is_finite() && lambda >= 0.0) {
+            return Err(ConfigError::Lambda.into());
         }
-        if let Some(c) = cfg.compete {
-            if !(0.0..=1.0).contains(&c.overlap) {
-                return Err(StreamError::BadConfig);
-            }
+        if !(eps.is_finite() && eps >= 0.0) {
+            return Err(ConfigError::Epsilon.into());
         }
-        if cfg
-            .motion_gate
-            .is_some_and(|g| !(g.is_finite() && g >= 1.0))
-            || cfg.budget == Some(0)
-            || cfg
-                .refine
-                .is_some_and(|f| !(f > 0.0 && f <= 1.0) || cfg.mode != FeatureMode::Incremental)
-        {
-            return Err(StreamError::BadConfig);
-        }
+        cfg.check_options()?;
         // Everything the templates give is computed into locals first and the matcher is built
         // last, in one expression, so that it is written where the caller keeps it: a matcher
         // built first and filled in would be a second copy on the stack (the firmware's
@@ -540,7 +601,7 @@ impl<
         for j in 0..joints {
             let w = templates.weight(j);
             if !(w.is_finite() && w >= 0.0) {
-                return Err(StreamError::BadConfig);
+                return Err(ConfigError::Weight { joint: j }.into());
             }
             weights[j] = w;
             grounds[j].kind = templates.kind(j);
@@ -555,13 +616,16 @@ impl<
         for k in 0..count {
             let frames = templates.frames(k);
             let th = templates.threshold(k);
-            if frames < 2 || !th.is_finite() {
-                return Err(StreamError::BadConfig);
+            if frames < 2 {
+                return Err(ConfigError::TemplateFrames { template: k }.into());
+            }
+            if !th.is_finite() {
+                return Err(ConfigError::Threshold { template: k }.into());
             }
             if cfg.metric == Metric::Spring {
                 let th = templates.spring_threshold(k);
                 if !(th.is_finite() && th >= 0.0) {
-                    return Err(StreamError::BadConfig);
+                    return Err(ConfigError::SpringThreshold { template: k }.into());
                 }
                 springs[k] = match Spring::new(templates.spring_frames(k), th) {
                     Ok(s) => s,
@@ -571,7 +635,7 @@ impl<
                             capacity,
                         })
                     }
-                    Err(_) => return Err(StreamError::BadConfig),
+                    Err(_) => return Err(ConfigError::SpringFrames { template: k }.into()),
                 };
                 continue;
             }
@@ -590,7 +654,11 @@ impl<
                 });
             }
             if cfg.mode == FeatureMode::Batch && longest > R as u64 {
-                return Err(StreamError::BadConfig);
+                return Err(ConfigError::RawRing {
+                    needed: longest,
+                    capacity: R,
+                }
+                .into());
             }
             decode(templates, k, &mut tpl[..joints], &mut tpl_len[..joints])?;
             for j in 0..joints {
@@ -1010,21 +1078,22 @@ impl<
     /// templates of equal duration share one window's features and centroids; the summed
     /// centroid bounds (template centroids cached) skip a template before its features are even
     /// decoded.
+    ///
+    /// Per window the steps are: the motion gate ([`Self::passes_gate`]), the window's
+    /// features and centroids, the centroid bounds ([`Self::centroid_bounds`]), the template's
+    /// features, the time bounds ([`Self::time_bounds`]) and the joint sum of EMDs
+    /// ([`Self::emd_step`]); a step that rules the template out skips the rest.
     fn distances(&mut self, end: u64, left: &mut u32) -> Result<(), StreamError> {
         let templates = self.templates;
         let count = templates.count();
-        let n = self.joints;
         // First the window the budget stopped last frame.
         if !self.advance(left)? {
             return Ok(());
         }
-        // The windows' end point, per joint: the boundary's samples, kept when it was queued.
-        let slot = usize::from(self.queue_head);
-        // Whether `win_centroids` are those of the window in `win` (`win_at`); the window whose
-        // motion is `win_motion` (computed from the simplifiers, before and without its
-        // features: a window every template's gate rejects is never built).
-        let mut centroids_ready = false;
-        let mut motion_at = None;
+        let mut scan = Scan {
+            centroids_ready: false,
+            motion_at: None,
+        };
         for si in 0..self.cfg.scale_count {
             let s = self.cfg.scales[si];
             let bit = 1u8 << si;
@@ -1047,144 +1116,207 @@ impl<
                 let start = end + 1 - len;
                 self.stats.windows += 1;
                 if let Some(g) = self.cfg.motion_gate {
-                    if motion_at != Some(start) {
-                        self.win_motion = match self.cfg.mode {
-                            // `motion`'s sum, from the simplifiers' polylines.
-                            FeatureMode::Incremental if self.cfg.refine.is_none() => {
-                                let mut total = 0.0f32;
-                                let mut points = 0;
-                                for j in 0..n {
-                                    let end = KeyPoint {
-                                        frame: end,
-                                        p: self.ends[slot].1[j],
-                                    };
-                                    let (path, count) = self.simp[j].path_length_to(start, &end)?;
-                                    total += self.weights[j] * path;
-                                    points += count;
-                                }
-                                *left = left.saturating_sub(MOTION_WORK * points as u32);
-                                total
-                            }
-                            // Batch and refined features are not the simplifiers': their
-                            // own motion.
-                            FeatureMode::Incremental | FeatureMode::Batch => {
-                                if self.build_window(start, end, left)? {
-                                    centroids_ready = false;
-                                }
-                                motion(&self.win[..n], &self.win_len[..n], &self.weights[..n])
-                            }
-                        };
-                        motion_at = Some(start);
-                    }
-                    let t = self.tpl_motion[k];
-                    if t > 0.0 && !(self.win_motion * g >= t && self.win_motion <= t * g) {
+                    if !self.passes_gate(k, g, start, end, &mut scan, left)? {
                         self.stats.gated += 1;
                         continue;
                     }
                 }
                 if self.build_window(start, end, left)? {
-                    centroids_ready = false;
+                    scan.centroids_ready = false;
                 }
                 // The window's centroids, once a template of its length passes the gate.
-                if !centroids_ready {
-                    for j in 0..n {
-                        self.win_centroids[j] =
-                            Centroid::of(&self.win[j][..self.win_len[j]], &self.grounds[j]);
-                    }
-                    centroids_ready = true;
-                    *left = left.saturating_sub(
-                        CENTROID_WORK * self.win_len[..n].iter().sum::<usize>() as u32,
-                    );
+                if !scan.centroids_ready {
+                    self.window_centroids(left);
+                    scan.centroids_ready = true;
                 }
                 let bound = crate::float::min(templates.threshold(k), self.best[k].0);
-                // Per joint bounds, kept for the distance's own abandoning (no second pass). The
-                // terms are not negative (weights are checked), so a partial sum over the bound
-                // decides as the whole sum would: the rest is not computed.
+                // Per joint bounds, kept for the distance's own abandoning (no second pass).
                 let mut lower = [0.0f32; J];
-                let mut lb = 0.0f32;
-                for &j in &self.order[k][..n] {
-                    if lb > bound {
-                        break;
-                    }
-                    let j = usize::from(j);
-                    let tc = &self.tpl_centroids[k][j];
-                    let l = &mut lower[j];
-                    *l = match self.win_centroids[j].bound(tc) {
-                        Some(d) => d,
-                        // A pair that may be half a turn apart: the window on circles too.
-                        None => {
-                            let set = &self.win[j][..self.win_len[j]];
-                            self.win_centroids[j].add_circle(set, &self.grounds[j]);
-                            *left = left.saturating_sub(CENTROID_WORK * set.len() as u32);
-                            self.win_centroids[j].bound(tc).unwrap_or(0.0)
-                        }
-                    };
-                    lb += self.weights[j] * *l;
-                }
-                if lb > bound {
+                if self.centroid_bounds(k, bound, &mut lower, left) > bound {
                     self.stats.abandoned += 1;
                     continue;
                 }
                 self.load_template(k)?;
-                *left = left
-                    .saturating_sub(TEMPLATE_WORK * self.tpl_len[..n].iter().sum::<usize>() as u32);
-                // Second bound, now that the template is decoded: time alone (the ground
-                // distance is at least lambda |dt|). It prunes most of what the centroids let
-                // through, for a merge of two sorted lists per joint.
-                let mut lb = 0.0f32;
-                for &j in &self.order[k][..n] {
-                    if lb > bound {
-                        break;
-                    }
-                    let j = usize::from(j);
-                    let l = &mut lower[j];
-                    let t = time_bound(
-                        &self.win[j][..self.win_len[j]],
-                        &self.tpl[j][..self.tpl_len[j]],
-                        self.grounds[j].lambda,
-                    );
-                    // With the channels' centroid distance (Minkowski): at least both bounds.
-                    let both = self.win_centroids[j]
-                        .bound_with_time(&self.tpl_centroids[k][j], t)
-                        .unwrap_or(t);
-                    *l = crate::float::max(*l, crate::float::max(t, both));
-                    lb += self.weights[j] * *l;
-                }
-                if lb > bound {
+                *left = left.saturating_sub(
+                    TEMPLATE_WORK * self.tpl_len[..self.joints].iter().sum::<usize>() as u32,
+                );
+                if self.time_bounds(k, bound, &mut lower) > bound {
                     self.stats.abandoned += 1;
                     continue;
                 }
-                let win: [&[Feature]; J] =
-                    core::array::from_fn(|j| &self.win[j][..self.win_len[j]]);
-                let tpl: [&[Feature]; J] =
-                    core::array::from_fn(|j| &self.tpl[j][..self.tpl_len[j]]);
-                let window = (self.time_of(start), self.time_of(end), s);
-                let started = JointSum::start(
-                    &win[..n],
-                    &tpl[..n],
-                    &self.weights[..n],
-                    &self.grounds[..n],
-                    bound,
-                    &given_bounds(&lower),
-                )
-                .map_err(StreamError::Distance)?;
-                match started {
-                    Err(d) => self.settle(k, d, window),
-                    Ok(sum) => {
-                        self.active = Some(Active {
-                            k,
-                            window,
-                            sum,
-                            lower,
-                        });
-                        if !self.advance(left)? {
-                            return Ok(());
-                        }
-                    }
+                let window = Window {
+                    start: self.time_of(start),
+                    end: self.time_of(end),
+                    scale: s,
+                };
+                if !self.emd_step(k, window, bound, lower, left)? {
+                    return Ok(());
                 }
             }
         }
         Ok(())
+    }
+
+    /// The motion gate of template `k` (gate `g`) on window `[start, end]`: whether the
+    /// window's motion is within a factor `g` of the template's. The window's motion is
+    /// computed once per start (`scan`), from the simplifiers' polylines without building its
+    /// features, or from its own features in batch and refined modes.
+    fn passes_gate(
+        &mut self,
+        k: usize,
+        g: f32,
+        start: u64,
+        end: u64,
+        scan: &mut Scan,
+        left: &mut u32,
+    ) -> Result<bool, StreamError> {
+        let n = self.joints;
+        if scan.motion_at != Some(start) {
+            // The windows' end point, per joint: the boundary's samples, kept when it was queued.
+            let slot = usize::from(self.queue_head);
+            self.win_motion = match self.cfg.mode {
+                // `motion`'s sum, from the simplifiers' polylines.
+                FeatureMode::Incremental if self.cfg.refine.is_none() => {
+                    let mut total = 0.0f32;
+                    let mut points = 0;
+                    for j in 0..n {
+                        let end = KeyPoint {
+                            frame: end,
+                            p: self.ends[slot].1[j],
+                        };
+                        let (path, count) = self.simp[j].path_length_to(start, &end)?;
+                        total += self.weights[j] * path;
+                        points += count;
+                    }
+                    *left = left.saturating_sub(MOTION_WORK * points as u32);
+                    total
+                }
+                // Batch and refined features are not the simplifiers': their own motion.
+                FeatureMode::Incremental | FeatureMode::Batch => {
+                    if self.build_window(start, end, left)? {
+                        scan.centroids_ready = false;
+                    }
+                    motion(&self.win[..n], &self.win_len[..n], &self.weights[..n])
+                }
+            };
+            scan.motion_at = Some(start);
+        }
+        let t = self.tpl_motion[k];
+        Ok(!(t > 0.0 && !(self.win_motion * g >= t && self.win_motion <= t * g)))
+    }
+
+    /// The plain centroids of the window in `win`, per joint, into `win_centroids`.
+    fn window_centroids(&mut self, left: &mut u32) {
+        let n = self.joints;
+        for j in 0..n {
+            self.win_centroids[j] = Centroid::of(&self.win[j][..self.win_len[j]], &self.grounds[j]);
+        }
+        *left = left.saturating_sub(CENTROID_WORK * self.win_len[..n].iter().sum::<usize>() as u32);
+    }
+
+    /// The first lower bounds of template `k`'s distance to the window, before the template is
+    /// decoded: per joint the centroids' bound into `lower`, summed with the weights in the
+    /// template's joint order until the sum passes `bound`; returns the sum. The terms are not
+    /// negative (weights are checked), so a partial sum over the bound decides as the whole
+    /// sum would: the rest is not computed.
+    fn centroid_bounds(
+        &mut self,
+        k: usize,
+        bound: f32,
+        lower: &mut [f32; J],
+        left: &mut u32,
+    ) -> f32 {
+        let n = self.joints;
+        let mut lb = 0.0f32;
+        for &j in &self.order[k][..n] {
+            if lb > bound {
+                break;
+            }
+            let j = usize::from(j);
+            let tc = &self.tpl_centroids[k][j];
+            let l = &mut lower[j];
+            *l = match self.win_centroids[j].bound(tc) {
+                Some(d) => d,
+                // A pair that may be half a turn apart: the window on circles too.
+                None => {
+                    let set = &self.win[j][..self.win_len[j]];
+                    self.win_centroids[j].add_circle(set, &self.grounds[j]);
+                    *left = left.saturating_sub(CENTROID_WORK * set.len() as u32);
+                    self.win_centroids[j].bound(tc).unwrap_or(0.0)
+                }
+            };
+            lb += self.weights[j] * *l;
+        }
+        lb
+    }
+
+    /// The second lower bounds, once template `k` is decoded: time alone (the ground distance
+    /// is at least lambda |dt|), with the channels' centroid distance where it applies; each
+    /// joint's `lower` raised to the largest bound, summed as in [`Self::centroid_bounds`].
+    /// It prunes most of what the centroids let through, for a merge of two sorted lists per
+    /// joint.
+    fn time_bounds(&self, k: usize, bound: f32, lower: &mut [f32; J]) -> f32 {
+        let n = self.joints;
+        let mut lb = 0.0f32;
+        for &j in &self.order[k][..n] {
+            if lb > bound {
+                break;
+            }
+            let j = usize::from(j);
+            let l = &mut lower[j];
+            let t = time_bound(
+                &self.win[j][..self.win_len[j]],
+                &self.tpl[j][..self.tpl_len[j]],
+                self.grounds[j].lambda,
+            );
+            // With the channels' centroid distance (Minkowski): at least both bounds.
+            let both = self.win_centroids[j]
+                .bound_with_time(&self.tpl_centroids[k][j], t)
+                .unwrap_or(t);
+            *l = crate::float::max(*l, crate::float::max(t, both));
+            lb += self.weights[j] * *l;
+        }
+        lb
+    }
+
+    /// The EMD step of template `k` on `window`: the joint sum of EMDs abandoning over `bound`
+    /// with the joints' `lower` bounds, started and stepped while the frame's work lasts.
+    /// `false` when the budget stopped it (it is then `active`, to resume next frame).
+    fn emd_step(
+        &mut self,
+        k: usize,
+        window: Window,
+        bound: f32,
+        lower: [f32; J],
+        left: &mut u32,
+    ) -> Result<bool, StreamError> {
+        let n = self.joints;
+        let win: [&[Feature]; J] = core::array::from_fn(|j| &self.win[j][..self.win_len[j]]);
+        let tpl: [&[Feature]; J] = core::array::from_fn(|j| &self.tpl[j][..self.tpl_len[j]]);
+        let started = JointSum::start(
+            &win[..n],
+            &tpl[..n],
+            &self.weights[..n],
+            &self.grounds[..n],
+            bound,
+            &given_bounds(&lower),
+        )
+        .map_err(StreamError::Distance)?;
+        match started {
+            Err(d) => {
+                self.settle(k, d, window);
+                Ok(true)
+            }
+            Ok(sum) => {
+                self.active = Some(Active {
+                    k,
+                    window,
+                    sum,
+                    lower,
+                });
+                self.advance(left)
+            }
+        }
     }
 
     /// The features of window `[start, frame]` into `win`, unless they are there already
@@ -1249,7 +1381,7 @@ impl<
     }
 
     /// Template `k`'s window `window` came out at `d`: keep it if it is the best so far.
-    fn settle(&mut self, k: usize, d: Distance, window: (Instant, Instant, f32)) {
+    fn settle(&mut self, k: usize, d: Distance, window: Window) {
         match d {
             Distance::Exact(d) if d < self.best[k].0 => self.best[k] = (d, window),
             Distance::Exact(_) => {}
@@ -1283,7 +1415,11 @@ impl<
                 ..IDLE
             };
             self.stats.events += 1;
-            let (window_start, window_end, scale) = t.win1;
+            let Window {
+                start: window_start,
+                end: window_end,
+                scale,
+            } = t.win1;
             return Some(Event {
                 template: k,
                 label: templates.label(k),
@@ -1636,7 +1772,9 @@ mod tests {
         t.spring_thresholds[0] = f32::NAN;
         assert!(matches!(
             Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(&t, cfg),
-            Err(StreamError::BadConfig)
+            Err(StreamError::BadConfig(ConfigError::SpringThreshold {
+                template: 0
+            }))
         ));
     }
 
@@ -1764,7 +1902,7 @@ mod tests {
             };
             assert!(matches!(
                 Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(&t, cfg),
-                Err(StreamError::BadConfig)
+                Err(StreamError::BadConfig(ConfigError::MotionGate))
             ));
         }
     }
@@ -1842,7 +1980,7 @@ mod tests {
         };
         assert!(matches!(
             Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(&t, cfg),
-            Err(StreamError::BadConfig)
+            Err(StreamError::BadConfig(ConfigError::Budget))
         ));
     }
 
@@ -1882,11 +2020,11 @@ mod tests {
         assert_eq!(refined, b);
         assert_ne!(plain, b);
         let t = templates();
-        for (mode, f) in [
-            (FeatureMode::Incremental, 0.0),
-            (FeatureMode::Incremental, 1.5),
-            (FeatureMode::Incremental, f32::NAN),
-            (FeatureMode::Batch, 0.5),
+        for (mode, f, expected) in [
+            (FeatureMode::Incremental, 0.0, ConfigError::Refine),
+            (FeatureMode::Incremental, 1.5, ConfigError::Refine),
+            (FeatureMode::Incremental, f32::NAN, ConfigError::Refine),
+            (FeatureMode::Batch, 0.5, ConfigError::RefineMode),
         ] {
             let cfg = MatcherConfig {
                 mode,
@@ -1895,7 +2033,7 @@ mod tests {
             };
             assert!(matches!(
                 Matcher::<'_, Owned, 2, 128, 64, 2, 128>::new(&t, cfg),
-                Err(StreamError::BadConfig)
+                Err(StreamError::BadConfig(e)) if e == expected
             ));
         }
     }
@@ -1963,7 +2101,10 @@ mod tests {
         };
         assert!(matches!(
             Matcher::<'_, Owned, 2, 128, 64, 2, 0>::new(&t, batch),
-            Err(StreamError::BadConfig)
+            Err(StreamError::BadConfig(ConfigError::RawRing {
+                needed: 50,
+                capacity: 0
+            }))
         ));
     }
 }

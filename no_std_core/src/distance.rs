@@ -666,14 +666,12 @@ impl JointSum {
 mod tests {
     use super::*;
 
-    /// A xorshift stream of numbers in [0, 1) from `seed`.
-    fn uniform(mut seed: u64) -> impl FnMut() -> f32 {
-        move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 40) as f32 / (1u64 << 24) as f32
-        }
+    use crate::test_rng::Rng;
+
+    /// A stream of numbers in [0, 1) from `seed`.
+    fn uniform(seed: u64) -> impl FnMut() -> f32 {
+        let mut rng = Rng(seed);
+        move || rng.f()
     }
 
     fn set(x: f32) -> [Feature; 2] {

@@ -1,11 +1,11 @@
 //! Dynamic Time Warping over whole frames, with a Sakoe-Chiba band, early abandoning and the
-//! LB_Keogh lower bound: the paper's first baseline (DESIGN.md, "Baselines").
+//! LB_Keogh lower bound: the paper's first baseline (docs/design.md, "Baselines").
 //!
 //! A series is frame-major: `frames × joints` [`Sample`]s, frame `f`'s joint `j` at index
 //! `f * joints + j`. The frame distance is `sum_j w_j · ||a_j - b_j||`, the weighted sum over
 //! joints of the Euclidean distance between joint samples ([`FrameMetric`]); for
 //! [`JointKind::Angle`] joints each channel difference is taken modulo 360 into [-180, 180)
-//! (DESIGN.md, "Angles"), for [`JointKind::Linear`] joints it is plain. The DTW is the minimum, over
+//! (docs/design.md, "Angles"), for [`JointKind::Linear`] joints it is plain. The DTW is the minimum, over
 //! warping paths inside the band, of the sum of the frame distances along the path (no square
 //! root, no normalisation by the path length).
 //!
@@ -40,7 +40,7 @@
 use crate::error::{DtwError, Series};
 use crate::motion::{JointKind, Sample};
 
-/// The paper's band: 10% of the length (DESIGN.md, "Baselines").
+/// The paper's band: 10% of the length (docs/design.md, "Baselines").
 pub const DEFAULT_BAND: f32 = 0.1;
 
 /// Largest angle magnitude accepted, in degrees (about 280 000 turns): the branch-free modulo-360
@@ -720,13 +720,8 @@ mod tests {
     #[test]
     #[ignore]
     fn timing_probe() {
-        let mut seed = 7u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 40) as f32) / (1u64 << 24) as f32 * 100.0
-        };
+        let mut rng = crate::test_rng::Rng(7);
+        let mut next = || rng.f() * 100.0;
         let m = FrameMetric::new(&[1.0], &[JointKind::Linear]);
         let mut scratch = [0.0f32; 2 * 129];
         let mut times = std::vec::Vec::new();

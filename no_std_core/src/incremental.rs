@@ -534,13 +534,8 @@ mod tests {
 
     #[test]
     fn the_certificate_gives_the_exact_tests_answer() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 40) as f32 / (1u64 << 24) as f32 - 0.5
-        };
+        let mut rng = crate::test_rng::Rng(0x9e37_79b9_7f4a_7c15);
+        let mut rnd = move || rng.f() - 0.5;
         let (mut shortened, mut pushes) = (0u64, 0u64);
         // Smooth motion, jitter near epsilon, large unwrapped offsets, long still spans.
         for (offset, step, noise, eps) in [

@@ -29,6 +29,8 @@
 //! - [`dtw`]: the DTW baseline over whole frames: Sakoe-Chiba band, early abandoning, LB_Keogh.
 //! - [`scaling`]: the Uniform Scaling baseline (Keogh et al., VLDB 2004) and its lower bound.
 //! - [`spring`]: SPRING, streaming subsequence DTW (Sakurai et al., ICDE 2007), O(m) a frame.
+//! - [`incremental`]: streaming Douglas-Peucker, epsilon-bounded key points as frames arrive.
+//! - [`matcher`]: the streaming matcher: frames in, an event when a template matches.
 //! - [`pack`]: the template pack, a versioned, checksummed binary format (nom parser, emitter).
 //! - [`error`]: the error enums.
 //! - [`float`]: the f32 square root, on the FPU where there is one.
@@ -56,6 +58,8 @@ pub mod pack;
 pub mod scaling;
 pub mod simplify;
 pub mod spring;
+#[cfg(test)]
+mod test_rng;
 
 pub use distance::{Distance, JointMetric};
 pub use dtw::{Envelope, FrameMetric};

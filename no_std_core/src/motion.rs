@@ -2,7 +2,7 @@
 //!
 //! A motion is J joints, each a point `p(t)` in R^3 per frame: an Euler rotation in degrees (BVH,
 //! AMC), a position, or three sensor axes; a joint with fewer than three channels pads with 0
-//! (`../shared/DESIGN.md`, "Motion"). What a joint's numbers mean is told by its [`JointKind`]:
+//! (docs/design.md, "Motion"). What a joint's numbers mean is told by its [`JointKind`]:
 //! angles are unwrapped within a clip ([`unwrap_angles`], [`AngleUnwrapper`]) and compared modulo
 //! 360 between clips ([`wrap180`]); linear channels use plain differences.
 //!
@@ -120,7 +120,7 @@ pub fn wrap180(d: f32) -> f32 {
 
 /// Incremental unwrapping of one angle channel: each value is moved by a multiple of 360 so that it
 /// lies within 180 degrees of the previous output, so a crossing of +-180 is not a 360-degree jump
-/// and Douglas-Peucker sees a continuous curve (DESIGN.md, "Angles").
+/// and Douglas-Peucker sees a continuous curve (docs/design.md, "Angles").
 ///
 /// Non-finite inputs pass through unchanged and do not disturb the state.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -30,7 +30,7 @@ use crate::dtw::{ang3, kind_k, lin3, mix3, Envelope, FrameMetric, Mix};
 use crate::error::{DtwError, Series};
 use crate::motion::Sample;
 
-/// The paper's largest stretch factor (DESIGN.md, "Baselines").
+/// The paper's largest stretch factor (docs/design.md, "Baselines").
 pub const DEFAULT_MAX_SCALE: f32 = 1.2;
 
 /// The longest candidate prefix compared, `min(⌊max_scale · n⌋, candidate_frames)` (floor with

@@ -4,7 +4,7 @@
 //! parameter, not a coordinate. The deviation of a sample from a chord is the Euclidean distance
 //! in R^3 between the sample and the chord's value *at the same time* (linear interpolation
 //! between the chord's end points), so the tolerance means the same thing at any frame rate
-//! (DESIGN.md, "Douglas-Peucker per joint"). A sample is kept when its deviation is strictly
+//! (docs/design.md, "Douglas-Peucker per joint"). A sample is kept when its deviation is strictly
 //! greater than epsilon, so after simplification every sample lies within epsilon of the
 //! piecewise-linear curve through the key points, and both end points are always kept.
 //!
@@ -14,7 +14,7 @@
 //! O(n) per split level, O(n k) worst case for k key points. No allocation, no panics; the output
 //! buffer's length is the capacity and overflow is [`SimplifyError::CapacityExceeded`].
 //!
-//! Features ([`simplify`]) carry `t` normalised to [0, 1] and the mass of DESIGN.md, "Feature":
+//! Features ([`simplify`]) carry `t` normalised to [0, 1] and the mass of docs/design.md, "Feature":
 //! half of each segment a key point ends, the end points half of one, so masses sum to 1.
 
 use crate::error::{Capacity, SimplifyError};

@@ -1,6 +1,6 @@
 //! SPRING: streaming subsequence DTW of a stream against a template (Sakurai, Faloutsos,
 //! Yamamuro, "Stream Monitoring under the Time Warping Distance", ICDE 2007): the second metric
-//! of the matcher, the baseline the EMD matcher is compared with (DESIGN.md, "Baselines").
+//! of the matcher, the baseline the EMD matcher is compared with (docs/design.md, "Baselines").
 //!
 //! For a template `y_1..y_m` and a stream `x_1, x_2, ...`, the subsequence distance of
 //! `x[ts..=te]` is the DTW `D(x[ts..=te], y)` (the sum of the frame distances along the best

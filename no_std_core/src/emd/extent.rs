@@ -21,7 +21,7 @@ use crate::motion::Feature;
 /// The northwest-corner start suits a problem whose sets are both in time order and whose time
 /// term weighs at least `TIME_SHARE` (0.25) of the largest channel span (lambda times the sets'
 /// joint time span against it): the optimal flow is then close to the monotone one in time (the
-/// soft Sakoe-Chiba band of DESIGN.md), which the northwest corner is.
+/// soft Sakoe-Chiba band of docs/design.md), which the northwest corner is.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Extent {
     pub(super) len: usize,

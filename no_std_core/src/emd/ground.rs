@@ -7,7 +7,7 @@
 
 use crate::motion::{Feature, JointKind};
 
-/// The paper's time scale: it counted t in frames of a 128-frame clip (DESIGN.md).
+/// The paper's time scale: it counted t in frames of a 128-frame clip (docs/design.md).
 pub const DEFAULT_LAMBDA: f32 = 128.0;
 
 /// Ground distance parameters of one joint: the time scale and how channels are compared.

@@ -19,12 +19,11 @@
 //! - the starting basis: for sets in time order whose time term counts (lambda times their time
 //!   span at least a quarter of their largest channel span, as with features, whose t spans
 //!   [0, 1] against lambda 128), the northwest corner over the points in time order, O(n + m):
-//!   the flow is then close to the monotone one in time (the soft Sakoe-Chiba band), and on the
-//!   CMU benchmark this start makes `eval`'s EMD all-pairs time 0.35 s instead of 0.62 s with
-//!   the same distances; otherwise the row-minimum rule (each row in turn ships to its cheapest open column),
-//!   O((n + m) m), measured faster overall than Vogel's approximation, whose better start costs
-//!   more than the pivots it saves, and than the northwest corner on random problems (twice
-//!   as fast at n = 32 in `bench emd`);
+//!   the flow is then close to the monotone one in time (the soft Sakoe-Chiba band), so this
+//!   start leaves few pivots, with the same distances; otherwise the row-minimum rule (each row
+//!   in turn ships to its cheapest open column), O((n + m) m), faster overall than Vogel's
+//!   approximation, whose better start costs more than the pivots it saves, and than the
+//!   northwest corner on random problems (`bench emd`; figures in docs/measurements.md);
 //! - pricing is by blocks of rows (about 8 sqrt(n m) cells, round-robin): the most negative
 //!   reduced cost `c_ij - u_i - v_j` of the block enters, the row minima computed in four lanes
 //!   over rows padded to a multiple of four (padding costs +inf) where the target has vectors,
@@ -33,8 +32,8 @@
 //!   set while the problem has at most 64 points in all; each pivot climbs the cycle of the
 //!   entering cell to its apex (the first node above the row whose set holds the column),
 //!   re-hangs the cut subtree, and shifts the potentials of that subtree by the entering reduced
-//!   cost, a bit scan with no tree walk (whose unpredictable branches had been a third of the
-//!   solver's time: `eval`'s EMD all pairs on the CMU benchmark 0.41 s before, 0.33 s after);
+//!   cost, a bit scan with no tree walk (a walk's unpredictable branches cost a third of the
+//!   solver's time);
 //!   every n + m pivots, and at every pivot of a larger problem, the potentials are recomputed
 //!   fresh from the costs. Potentials are f32, as the costs are (a single-precision FPU such as
 //!   the Cortex-M4F's has no f64), and the pricing tolerance covers the rounding of a chain of up
@@ -61,11 +60,20 @@
 //! # Memory, cost, panics
 //!
 //! [`EmdSolver<N>`] holds an N × N cost matrix and O(N) tree arrays: `4 N² + 118 N` bytes or so
-//! (7,880 bytes at N = 32, 23,880 at 64, 80,456 at 128, on a 64-bit host); no allocation, and the work of a call depends on n and m,
-//! not on N. A pivot costs O(block + n + m); the number of pivots (about 2.4 n at n = m = 32 on
-//! random problems) and the time per call are measured by `morphmatch bench emd`. Nothing
+//! on a 64-bit host; no allocation, and the work of a call depends on n and m, not on N. A pivot
+//! costs O(block + n + m); the number of pivots and the time per call are measured by
+//! `morphmatch bench emd`. Nothing
 //! panics: every input is validated, and a tree walk that meets an inconsistency returns
 //! [`EmdError::Numerical`](crate::error::EmdError::Numerical).
+//!
+//! # Layout
+//!
+//! - `ground`: the ground distance (eq. 3) and the branchless angle wrap.
+//! - `extent`: a set's validated summary (mass, bounding box, time order).
+//! - `solver`: the solver's state, [`EmdSolver::emd`] and [`EmdSolver::resume`].
+//! - `start`: validation, the cost matrix and the starting bases.
+//! - `pivot`: pricing, the pivot and the potentials.
+//! - `closed`: one point against many, two against two.
 
 // Index loops over parallel per-row and per-column arrays read more plainly than zipped iterators.
 #![allow(clippy::needless_range_loop)]

@@ -154,8 +154,8 @@ impl<const N: usize> EmdSolver<N> {
     /// A narrow problem (at most 64 nodes) keeps each node's subtree as a bit set: the apex is
     /// the first node above the row whose set holds the column, the sets change only along the
     /// cycle, and the cut subtree's potentials all shift by the entering cell's reduced cost, one
-    /// add per node with no tree walk (a walk's data-dependent branches were a third of the
-    /// solver's time). The shifts carry rounding from pivot to pivot, so every `n + m` pivots the
+    /// add per node with no tree walk (a walk's data-dependent branches would cost a third of
+    /// the solver's time). The shifts carry rounding from pivot to pivot, so every `n + m` pivots the
     /// potentials are recomputed fresh from the costs: their error stays within the chain of
     /// `n + m` roundings that the pricing tolerance allows for. A wide problem finds the apex by
     /// marks and recomputes every potential fresh at each pivot. O(cycle + n + m).
@@ -371,17 +371,16 @@ pub(super) fn argmin(values: impl Iterator<Item = f32>) -> usize {
     at
 }
 
-/// Rows per pricing block: about 8 sqrt(n m) cells, measured best (against 2 and 4) on random problems of 8 to
-/// 64 points (`morphmatch bench emd`).
+/// Rows per pricing block: about 8 sqrt(n m) cells, the best factor (against 2 and 4) on random
+/// problems of 8 to 64 points (`morphmatch bench emd`).
 pub(super) fn block_rows(n: usize, m: usize) -> usize {
     let cells = 8.0 * crate::float::sqrtf((n * m) as f32);
     ((cells / m as f32) as usize).clamp(1, n)
 }
 
 /// The lanes of the pricing minimum and the multiple rows are padded to: four, an SSE or NEON
-/// register of f32, where the target has vectors. Eight, which pads the CMU benchmark's rows of
-/// about ten key points further, made `eval`'s EMD all pairs 4% slower (0.44 s against 0.425 s
-/// in the same runs). One (no padding) on a scalar FPU such as the Cortex-M4F's, where padding
+/// register of f32, where the target has vectors (eight would pad rows of about ten key points
+/// further, for no gain). One (no padding) on a scalar FPU such as the Cortex-M4F's, where padding
 /// cells cost as much as real ones. The result is the same bits either way: a padding cell is
 /// +inf and never prices, and minima and first-minimum columns do not depend on the lanes.
 pub(super) const LANES: usize = if cfg!(any(

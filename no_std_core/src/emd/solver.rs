@@ -177,8 +177,8 @@ impl<const N: usize> EmdSolver<N> {
 
     /// A solver with room for `N` points per side.
     ///
-    /// Not inlined: built inline inside a larger value (the matcher), it was first assembled on
-    /// the stack and copied (the Cortex-M example's stack high-water rose by the solver's size).
+    /// Not inlined: built inline inside a larger value (the matcher), it would be assembled on
+    /// the stack first and copied, raising the stack's high-water by the solver's size.
     #[inline(never)]
     pub const fn new() -> Self {
         #[allow(clippy::let_unit_value)]

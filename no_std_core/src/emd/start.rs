@@ -204,8 +204,8 @@ impl<const N: usize> EmdSolver<N> {
     /// The row-minimum starting basis on the perturbed problem: each row in turn ships to its
     /// cheapest open column until it runs out, closing the columns it exhausts. Each allocation
     /// closes exactly one line, so the n + m - 1 cells form a spanning tree. O((n + m) m).
-    /// Measured against Vogel's approximation (fewer pivots, 47 against 77 at n = 32, but a
-    /// costlier start): row-minimum was about 20% faster at every size from 4 to 64.
+    /// Chosen over Vogel's approximation, whose start saves fewer pivots than it costs
+    /// (docs/measurements.md).
     pub(super) fn initial_basis(&mut self, n: usize, m: usize) {
         for j in 0..m {
             self.rem_d[j] = Q {
@@ -414,10 +414,8 @@ impl<const N: usize> EmdSolver<N> {
 }
 
 /// The least weight of the time term, against the largest channel span, for the
-/// northwest-corner start. On time-ordered sets the northwest corner was the faster start in
-/// every measurement, and requiring the time term to be at least the span (1) cost speed:
-/// `bench emd`'s feature-like problems at n = 32 took 21.2 µs with the northwest corner always,
-/// 29.3 µs at 1; the CMU benchmark's EMD all pairs 0.40 s against 0.42 s. A small share keeps
-/// the row minimum where time hardly counts (lambda 0); on unordered sets (`bench emd`'s uniform
-/// problems) the northwest corner is twice as slow, so they keep it too.
+/// northwest-corner start. On time-ordered sets the northwest corner is the faster start, and a
+/// larger share (the time term at least the span) would send feature-like problems to the
+/// slower row minimum (`bench emd`). A small share keeps the row minimum where time hardly
+/// counts (lambda 0); unordered sets, where the northwest corner is slower, keep it too.
 pub(super) const TIME_SHARE: f32 = 0.25;

@@ -6,30 +6,23 @@ use super::ground::*;
 use super::solver::*;
 use crate::error::EmdError;
 use crate::motion::{wrap180, Feature, JointKind};
+use crate::test_rng::Rng;
 
-/// xorshift64*: a tiny deterministic generator for the tests of this module.
-struct Rng(u64);
-impl Rng {
-    fn f32(&mut self) -> f32 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        ((self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 40) as f32) / (1u64 << 24) as f32
+/// A random set of `n` points (in the first `n` of 64): coordinates and times in [0, 100),
+/// masses in (0, 1] normalised to total 1.
+fn random_set(rng: &mut Rng, n: usize) -> [Feature; 64] {
+    let mut v = [Feature::default(); 64];
+    let mut total = 0.0;
+    for f in v.iter_mut().take(n) {
+        *f = Feature::new(
+            [rng.f() * 100.0, rng.f() * 100.0, rng.f() * 100.0],
+            rng.f() * 100.0,
+            1.0 - rng.f(),
+        );
+        total += f.m;
     }
-    fn set(&mut self, n: usize) -> [Feature; 64] {
-        let mut v = [Feature::default(); 64];
-        let mut total = 0.0;
-        for f in v.iter_mut().take(n) {
-            *f = Feature::new(
-                [self.f32() * 100.0, self.f32() * 100.0, self.f32() * 100.0],
-                self.f32() * 100.0,
-                1.0 - self.f32(),
-            );
-            total += f.m;
-        }
-        v.iter_mut().take(n).for_each(|f| f.m /= total);
-        v
-    }
+    v.iter_mut().take(n).for_each(|f| f.m /= total);
+    v
 }
 
 #[test]
@@ -38,10 +31,10 @@ fn mass_total_is_the_rounded_f64_sum() {
     let f64_sum = |s: &[Feature]| s.iter().map(|f| f64::from(f.m)).sum::<f64>() as f32;
     for n in [1usize, 2, 7, 32, 64] {
         for _ in 0..500 {
-            let mut v = r.set(n);
+            let mut v = random_set(&mut r, n);
             // Normalised masses, raw ones, some zero, tiny, large and negative ones.
-            match r.f32() {
-                x if x < 0.2 => v[..n].iter_mut().for_each(|f| f.m *= 1000.0 * r.f32()),
+            match r.f() {
+                x if x < 0.2 => v[..n].iter_mut().for_each(|f| f.m *= 1000.0 * r.f()),
                 x if x < 0.3 => v[0].m = 0.0,
                 x if x < 0.35 => v[n - 1].m = 1e-9,
                 x if x < 0.4 => v[0].m = 70_000.0,
@@ -74,8 +67,8 @@ fn timing_probe() {
     for n in sizes {
         let mut times = std::vec::Vec::new();
         for _ in 0..200 {
-            let a = rng.set(n);
-            let b = rng.set(n);
+            let a = random_set(&mut rng, n);
+            let b = random_set(&mut rng, n);
             let reps = if std::env::var("EMD_PROBE_ONCE").is_ok() {
                 1
             } else {
@@ -103,8 +96,8 @@ fn both_starting_bases_reach_the_optimum() {
         };
         for n in [3usize, 5, 8, 16, 32, 64] {
             for _ in 0..20 {
-                let a = rng.set(n);
-                let b = rng.set(n - 1);
+                let a = random_set(&mut rng, n);
+                let b = random_set(&mut rng, n - 1);
                 let (a, b) = (&a[..n], &b[..n - 1]);
                 let mut solve = |nw: bool| {
                     assert!(s
@@ -144,7 +137,11 @@ fn known_extents_give_the_same_bits_and_a_stale_one_is_recomputed() {
     };
     for n in [1usize, 2, 3, 9, 33, 64] {
         for _ in 0..10 {
-            let (a, b, c) = (rng.set(n), rng.set(n.max(3) - 2), rng.set(n));
+            let (a, b, c) = (
+                random_set(&mut rng, n),
+                random_set(&mut rng, n.max(3) - 2),
+                random_set(&mut rng, n),
+            );
             let (a, b, c) = (&a[..n], &b[..n.max(3) - 2], &c[..n]);
             let want = s.emd(a, b, &g).unwrap();
             let (ea, eb, ec) = (
@@ -167,9 +164,9 @@ fn known_extents_give_the_same_bits_and_a_stale_one_is_recomputed() {
         }
     }
     // A bad set is reported whatever extent comes with it.
-    let mut bad = rng.set(4);
+    let mut bad = random_set(&mut rng, 4);
     bad[2].m = f32::NAN;
-    let good = rng.set(4);
+    let good = random_set(&mut rng, 4);
     let e = Extent::of(&good[..4]).unwrap();
     assert_eq!(Extent::of(&bad[..4]), Err(EmdError::NonFinite));
     assert_eq!(
@@ -186,8 +183,8 @@ fn resumed_solves_equal_one_shot_solves() {
     let mut r = EmdSolver::<64>::new();
     for n in [1usize, 2, 3, 8, 20, 32, 64] {
         for _ in 0..20 {
-            let a = rng.set(n);
-            let b = rng.set(n.max(2) - 1);
+            let a = random_set(&mut rng, n);
+            let b = random_set(&mut rng, n.max(2) - 1);
             let (a, b) = (&a[..n], &b[..n.max(2) - 1]);
             let want = s.emd(a, b, &g).unwrap();
             let work = s.work();
@@ -214,7 +211,7 @@ fn resumed_solves_equal_one_shot_solves() {
     }
     // Nothing under way: an error, not a panic; a new start drops an old solve.
     assert_eq!(EmdSolver::<8>::new().resume(10), Err(EmdError::Numerical));
-    let a = rng.set(20);
+    let a = random_set(&mut rng, 20);
     assert!(r.start(&a[..20], &a[..20], &g).unwrap().is_none());
     assert_eq!(r.emd(&a[..3], &a[..3], &g).unwrap(), 0.0);
     assert_eq!(r.resume(10), Err(EmdError::Numerical));
@@ -231,8 +228,8 @@ fn random_problems_converge_and_are_symmetric() {
     for n in [2usize, 3, 4, 8, 16, 32, 64] {
         let mut pivots = 0;
         for _ in 0..50 {
-            let a = rng.set(n);
-            let b = rng.set(n);
+            let a = random_set(&mut rng, n);
+            let b = random_set(&mut rng, n);
             let ab = s.emd(&a[..n], &b[..n], &g).unwrap();
             pivots += s.stats().pivots;
             let ba = s.emd(&b[..n], &a[..n], &g).unwrap();

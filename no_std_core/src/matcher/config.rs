@@ -95,8 +95,7 @@ pub struct MatcherConfig {
     /// vertices batch DP would keep if the window's points were its samples. The smaller `f`,
     /// the nearer the features are to batch DP over the raw window (as `f` goes to 0 the points
     /// are the samples), at the price of more key points (capacity `P`) and a DP a window and
-    /// joint: measured in `tests/it/spotting.rs` and the README ("Incremental against batch
-    /// features"). Every sample is within `(1 + f)` epsilon of the window's features. The
+    /// joint (docs/measurements.md). Every sample is within `(1 + f)` epsilon of the window's features. The
     /// motion gate then measures the refined features, as in batch mode. Only for
     /// [`FeatureMode::Incremental`]. `None`: the simplifiers' key points at epsilon.
     pub refine: Option<f32>,
@@ -161,7 +160,7 @@ impl MatcherConfig {
 }
 
 impl Default for MatcherConfig {
-    /// Hop 1, scales 0.8, 1 and 1.25 (DESIGN.md), refractory half a template, incremental, EMD,
+    /// Hop 1, scales 0.8, 1 and 1.25 (docs/design.md), refractory half a template, incremental, EMD,
     /// no competition.
     fn default() -> Self {
         MatcherConfig {

@@ -1,5 +1,5 @@
 //! The streaming matcher: feed it frames, it fires an event the moment the recent motion matches
-//! one of a few preloaded templates (DESIGN.md, "Streaming, in the core").
+//! one of a few preloaded templates (docs/design.md, "Streaming, in the core").
 //!
 //! Per joint an [`Incremental`](crate::incremental::Incremental) simplifier keeps epsilon-bounded key points as frames arrive.
 //! Every `hop` frames, for each template k (duration T_k frames) and each time scale s of a small
@@ -44,8 +44,8 @@
 //! segment check), O(J) typically. Every `hop`-th frame adds an evaluation: for each template not
 //! in its refractory period and each scale, O(J · P) to build the window features, the centroid
 //! and time bounds, and at most J EMDs of at most P points each; templates whose bounds exceed
-//! their threshold cost no EMD at all (on `bench spot`, 31 joints and 16 templates x 3 scales,
-//! the bounds settle all but 86 of 236,000 windows before or during the joint sum). With
+//! their threshold cost no EMD at all (on `bench spot` the bounds settle nearly every window
+//! before or during the joint sum). With
 //! [`Metric::Spring`], every frame costs O(K · m · J) for templates of m frames: one frame
 //! distance per template frame.
 //!
@@ -65,6 +65,19 @@
 //! (0 for none: [`Metric::Spring`] then needs a larger `M`). Templates are read through the
 //! [`Templates`] trait (a zero-copy pack in flash, say) and decoded into a scratch buffer one at a
 //! time. Nothing allocates; no input panics: a bad frame is an error and is ignored.
+//!
+//! # Layout
+//!
+//! - `templates`: the [`Templates`] trait, its implementation for a [`Pack`](crate::pack::Pack).
+//! - `config`: [`MatcherConfig`] and its parts, with their checks.
+//! - `state`: the [`Matcher`], its construction, [`Matcher::feed`] and [`Matcher::flush`].
+//! - `budget`: the work units, the queue of evaluations and the loop through it.
+//! - `evaluation`: one evaluation's windows, step by step, and the EMD step.
+//! - `gate`: the motion gate.
+//! - `bounds`: the centroid and time lower bounds, the joints' order.
+//! - `window`: a window's frames, features, centroids and motion.
+//! - `event`: the decision on a distance curve, events, competition.
+//! - `spring`: the SPRING step.
 
 mod bounds;
 mod budget;

@@ -140,7 +140,7 @@ impl<
     );
 
     /// An empty simplifier, repeated into the matcher's array without a temporary on the stack
-    /// (a `from_fn` built it on the stack first: 12.8 kB of the firmware's construction peak).
+    /// (a `from_fn` would build the array on the stack first, then copy it).
     const FRESH: Incremental<P> = Incremental::new();
 
     /// A matcher over `templates` with `cfg`.

@@ -38,6 +38,13 @@
 //! and [`TemplateView::features`] skip the joints before the one asked for (O(J) reads of a
 //! count). Nothing allocates or panics: out-of-range indices give `None` or
 //! [`PackError::NoSuchJoint`](crate::error::PackError::NoSuchJoint).
+//!
+//! # Layout
+//!
+//! - `wire`: the constants, the CRC-32, the joint kind tag.
+//! - `parse`: the nom grammar and the walk over a pack ([`validate`]).
+//! - `view`: the validated views [`Pack`] and [`TemplateView`].
+//! - `emit`: [`PackParts`], its size and its emitter.
 
 mod emit;
 mod parse;

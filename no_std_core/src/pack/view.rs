@@ -176,7 +176,7 @@ impl<'a> TemplateView<'a> {
         self.index.spring_threshold
     }
 
-    /// The example's duration in frames at the pack's frame rate (T_k of DESIGN.md).
+    /// The example's duration in frames at the pack's frame rate (T_k of docs/design.md).
     pub fn frames(&self) -> u32 {
         self.index.frames
     }

@@ -1,4 +1,4 @@
-//! Douglas-Peucker (DESIGN.md, "Douglas-Peucker per joint" and "Feature"): both ends kept, every
+//! Douglas-Peucker (docs/design.md, "Douglas-Peucker per joint" and "Feature"): both ends kept, every
 //! sample within epsilon of the simplified curve at the same time, epsilon 0 keeps every corner,
 //! masses sum to 1, times normalised and strictly increasing, overflow is an error.
 

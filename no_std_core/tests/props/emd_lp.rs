@@ -1,4 +1,4 @@
-//! The core's EMD equals the optimum of the independent LP oracle (issue 2: within 1e-4 relative,
+//! The core's EMD equals the optimum of the independent LP oracle (within 1e-4 relative,
 //! or 1e-4 absolute when the optimum is below 1, on at least 1,000 random problems with the
 //! degenerate ones among them).
 //!

@@ -17,7 +17,7 @@ pub fn config(cases: u32, seed: u64) -> Config {
     }
 }
 
-/// The two time scales of the issue: 1 (time barely matters) and 128 (the paper's default).
+/// The two time scales the properties run at: 1 (time barely matters) and 128 (the paper's default).
 pub fn lambda() -> impl Strategy<Value = f32> {
     prop_oneof![Just(1.0f32), Just(128.0f32)]
 }

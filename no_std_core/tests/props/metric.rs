@@ -1,4 +1,4 @@
-//! The metric properties that indexing and pruning rely on (DESIGN.md, "Ground distance" and
+//! The metric properties that indexing and pruning rely on (docs/design.md, "Ground distance" and
 //! "EMD per joint"): the ground distance is eq. 3 with circular differences for angles, the EMD is
 //! zero on equal sets, symmetric, obeys the triangle inequality and ignores 360-degree offsets of
 //! angles, and the centroid bound never exceeds it.

@@ -1,6 +1,6 @@
 //! The independent oracle: the transportation problem of the paper's eq. 2 solved as a plain LP by
 //! minilp in f64, on ground distances computed here in f64 from the definition (paper eq. 3, with
-//! the circular differences of DESIGN.md, "Angles"). Nothing in this file calls the core's EMD or
+//! the circular differences of docs/design.md, "Angles"). Nothing in this file calls the core's EMD or
 //! ground distance, so agreement is evidence, not an echo.
 //!
 //! The oracle is itself checked against closed forms: the 1-D EMD (the L1 distance between the
@@ -98,7 +98,7 @@ pub fn lp_transport(sa: &[f64], sb: &[f64], cost: &[f64]) -> LpSolution {
 }
 
 /// Whether `got` (the core's f32 EMD) matches the oracle's optimum `want`: 1e-4 relative, or 1e-4
-/// absolute when the optimum is below 1 (issue 2).
+/// absolute when the optimum is below 1.
 pub fn close(got: f32, want: f64) -> bool {
     (f64::from(got) - want).abs() <= 1e-4 * want.abs().max(1.0)
 }

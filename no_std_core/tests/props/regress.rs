@@ -1,33 +1,18 @@
-//! Named degenerate cases (issue 2): the assignment problem of two identical uniform sets of 32
+//! Named degenerate cases: the assignment problem of two identical uniform sets of 32
 //! points, where every basis is massively degenerate and a simplex without an anti-cycling rule
 //! stalls; one point against 64, where the flow is forced; and the full 64 x 64 capacity.
 
 use crate::oracle::{close, lp_emd, masses, ref_ground};
 use morphmatch_core::{EmdSolver, Feature, Ground, JointKind};
 
-/// A small deterministic generator (SplitMix64), so these cases are fixed data.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [lo, hi).
-    fn f(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * ((self.next() >> 40) as f32 / (1u64 << 24) as f32)
-    }
-}
+use crate::rng::Rng;
 
 fn uniform_set(rng: &mut Rng, n: usize, lo: f32, hi: f32) -> Vec<Feature> {
     (0..n)
         .map(|_| {
             Feature::new(
-                [rng.f(lo, hi), rng.f(lo, hi), rng.f(lo, hi)],
-                rng.f(0.0, 1.0),
+                [rng.range(lo, hi), rng.range(lo, hi), rng.range(lo, hi)],
+                rng.range(0.0, 1.0),
                 1.0 / n as f32,
             )
         })
@@ -35,7 +20,7 @@ fn uniform_set(rng: &mut Rng, n: usize, lo: f32, hi: f32) -> Vec<Feature> {
 }
 
 fn random_masses(rng: &mut Rng, s: &mut [Feature]) {
-    let mut w: Vec<f32> = s.iter().map(|_| rng.f(0.001, 1.0)).collect();
+    let mut w: Vec<f32> = s.iter().map(|_| rng.range(0.001, 1.0)).collect();
     crate::gen::normalise(&mut w);
     for (f, m) in s.iter_mut().zip(w) {
         f.m = m;
@@ -88,12 +73,8 @@ fn regression_uniform_32_on_a_grid() {
         let grid = |rng: &mut Rng| {
             (0..32)
                 .map(|_| {
-                    let v = |rng: &mut Rng| (rng.next() % 3) as f32 * 120.0;
-                    Feature::new(
-                        [v(rng), v(rng), v(rng)],
-                        (rng.next() % 2) as f32,
-                        1.0 / 32.0,
-                    )
+                    let v = |rng: &mut Rng| (rng.u64() % 3) as f32 * 120.0;
+                    Feature::new([v(rng), v(rng), v(rng)], (rng.u64() % 2) as f32, 1.0 / 32.0)
                 })
                 .collect::<Vec<_>>()
         };

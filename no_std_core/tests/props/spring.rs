@@ -10,24 +10,7 @@ use morphmatch_core::error::SpringError;
 use morphmatch_core::spring::{Spring, SpringMatch};
 use morphmatch_core::{JointKind, Sample};
 
-/// SplitMix64.
-struct Rng(u64);
-
-impl Rng {
-    fn u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn f(&mut self) -> f32 {
-        (self.u64() >> 40) as f32 / (1u64 << 24) as f32
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.u64() % n as u64) as usize
-    }
-}
+use crate::rng::Rng;
 
 /// Frame distance in f64, the same rule as `FrameMetric` (angles modulo 360).
 fn dist64(a: &[Sample], b: &[Sample], w: &[f32], kinds: &[JointKind]) -> f64 {

@@ -1,4 +1,4 @@
-//! Tests of the DTW and Uniform Scaling baselines (issue 4, item 1) against plain references in
+//! Tests of the DTW and Uniform Scaling baselines against plain references in
 //! `f64`: the banded DP, the brute-force minimum over scalings, the lower bounds (angles
 //! straddling ±180 included), early abandoning and the error paths.
 //!
@@ -14,28 +14,7 @@ use morphmatch_core::scaling::{
 };
 use morphmatch_core::{JointKind, Sample};
 
-/// SplitMix64: small, seeded, good enough for test inputs.
-struct Rng(u64);
-
-impl Rng {
-    fn u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, 1).
-    fn f(&mut self) -> f32 {
-        (self.u64() >> 40) as f32 / (1u64 << 24) as f32
-    }
-    fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.f()
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.u64() % n as u64) as usize
-    }
-}
+use crate::rng::Rng;
 
 /// How angle data is drawn.
 #[derive(Clone, Copy, Debug)]

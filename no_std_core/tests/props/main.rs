@@ -1,10 +1,10 @@
-//! Property tests of the core's algorithms (issue 2, CONVENTIONS.md item 13), one test binary with
-//! a module per concern:
+//! Integration tests of the core's algorithms, one test binary with a module per concern:
 //!
 //! - [`oracle`]: an independent exact solver of the transportation problem (minilp, in f64), the
 //!   reference ground distance (paper eq. 3) and the oracle's own checks against closed forms.
 //! - [`gen`]: proptest strategies for feature sets, EMD problems (degenerate ones among them) and
 //!   motions, and the fixed-seed configuration every property runs with.
+//! - [`rng`]: the seeded generator of the tests' fixed data.
 //! - [`dp`]: Douglas-Peucker keeps both ends and the tolerance, masses and times.
 //! - [`emd_lp`]: the EMD equals the LP optimum.
 //! - [`metric`]: zero on equal sets, symmetry, triangle inequality, the ground distance, the
@@ -13,23 +13,20 @@
 //!   under the bound.
 //! - [`robust`]: NaN, infinities, empty and oversized inputs give errors, never panics.
 //! - [`regress`]: named degenerate cases.
+//! - [`baselines`]: DTW and Uniform Scaling against plain references in f64.
+//! - [`spring`]: SPRING against a brute-force subsequence DTW.
 //!
-//! Every property uses a fixed seed (see [`gen::config`]), so a failure reproduces on every run;
-//! the shrunk input is printed by proptest.
+//! Every property uses a fixed seed (see [`gen::config`]) and every fixed input comes from
+//! [`rng::Rng`], so a failure reproduces on every run; the shrunk input is printed by proptest.
 
-#[path = "props/abandon.rs"]
 mod abandon;
-#[path = "props/dp.rs"]
+mod baselines;
 mod dp;
-#[path = "props/emd_lp.rs"]
 mod emd_lp;
-#[path = "props/gen.rs"]
 mod gen;
-#[path = "props/metric.rs"]
 mod metric;
-#[path = "props/oracle.rs"]
 mod oracle;
-#[path = "props/regress.rs"]
 mod regress;
-#[path = "props/robust.rs"]
+mod rng;
 mod robust;
+mod spring;

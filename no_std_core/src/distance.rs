@@ -866,7 +866,7 @@ mod tests {
     }
 
     #[test]
-    fn errors() {
+    fn bad_inputs_give_their_errors() {
         let mut s = EmdSolver::<4>::new();
         let p = set(0.0);
         let a: [&[Feature]; 1] = [&p];

@@ -177,7 +177,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn wrap180_range() {
+    fn wrap180_lands_in_minus_180_to_180() {
         for &(d, w) in &[
             (0.0, 0.0),
             (180.0, -180.0),
@@ -204,7 +204,7 @@ mod tests {
     }
 
     #[test]
-    fn unwrap_crossing() {
+    fn unwrapping_crosses_180_continuously() {
         let mut v = [170.0, 179.0, -179.0, -170.0, 175.0];
         unwrap_angles(&mut v);
         assert_eq!(v, [170.0, 179.0, 181.0, 190.0, 175.0]);
@@ -219,7 +219,7 @@ mod tests {
     }
 
     #[test]
-    fn kind_diff() {
+    fn angle_differences_wrap_and_linear_ones_do_not() {
         assert_eq!(JointKind::Angle.diff(179.0, -179.0), -2.0);
         assert_eq!(JointKind::Linear.diff(179.0, -179.0), 358.0);
     }

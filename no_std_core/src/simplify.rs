@@ -355,7 +355,7 @@ mod tests {
     }
 
     #[test]
-    fn single_and_pair() {
+    fn one_and_two_samples_are_all_kept() {
         let mut f = [Feature::default(); 2];
         assert_eq!(simplify(&[[1.0, 2.0, 3.0]], 10.0, &mut f).unwrap(), 1);
         assert_eq!(f[0], Feature::new([1.0, 2.0, 3.0], 0.0, 1.0));
@@ -364,7 +364,7 @@ mod tests {
     }
 
     #[test]
-    fn errors() {
+    fn bad_inputs_give_their_errors() {
         let mut f = [Feature::default(); 2];
         assert_eq!(simplify(&[], 1.0, &mut f), Err(SimplifyError::Empty));
         assert_eq!(

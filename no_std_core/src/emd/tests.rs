@@ -267,7 +267,7 @@ fn f(x: f32, t: f32, m: f32) -> Feature {
 }
 
 #[test]
-fn wrap_fast_matches() {
+fn branchless_wrap_agrees_with_wrap180_in_magnitude() {
     for i in -20_000..20_000 {
         let d = i as f32 * 0.377;
         assert!(
@@ -278,7 +278,7 @@ fn wrap_fast_matches() {
 }
 
 #[test]
-fn two_by_two() {
+fn two_by_two_problems_reach_their_optimum() {
     let g = Ground {
         lambda: 0.0,
         kind: JointKind::Linear,
@@ -294,7 +294,7 @@ fn two_by_two() {
 }
 
 #[test]
-fn identical_uniform_is_zero() {
+fn identical_uniform_sets_are_at_distance_zero() {
     let g = Ground {
         lambda: 128.0,
         kind: JointKind::Angle,
@@ -307,7 +307,7 @@ fn identical_uniform_is_zero() {
 }
 
 #[test]
-fn errors() {
+fn bad_inputs_give_their_errors() {
     let g = Ground::default();
     let mut s = EmdSolver::<2>::new();
     let a = [f(0.0, 0.0, 1.0)];

@@ -539,3 +539,75 @@ fn capacities_are_checked() {
         }))
     ));
 }
+
+#[test]
+fn each_bad_setting_is_named_by_its_config_error() {
+    let t = templates();
+    let d = MatcherConfig::default();
+    let mut nan_scale = d;
+    nan_scale.scales[1] = f32::NAN;
+    for (cfg, expected, shown) in [
+        (
+            MatcherConfig { hop: 0, ..d },
+            ConfigError::Hop,
+            "hop must be at least 1",
+        ),
+        (
+            MatcherConfig {
+                scale_count: 0,
+                ..d
+            },
+            ConfigError::ScaleCount,
+            "scale count must be 1 to 4",
+        ),
+        (
+            MatcherConfig {
+                scale_count: 5,
+                ..d
+            },
+            ConfigError::ScaleCount,
+            "scale count must be 1 to 4",
+        ),
+        (
+            nan_scale,
+            ConfigError::Scale { index: 1 },
+            "scale 1 must be finite, above 0 and at most 4",
+        ),
+        (
+            MatcherConfig {
+                compete: Some(Competition {
+                    hold: 10,
+                    overlap: 1.5,
+                }),
+                ..d
+            },
+            ConfigError::Overlap,
+            "competition overlap must be from 0 to 1",
+        ),
+    ] {
+        let e = Matcher::<'_, Owned, 2, 128, 64, 2>::new(&t, cfg).err();
+        assert_eq!(e, Some(StreamError::BadConfig(expected)), "{cfg:?}");
+        assert_eq!(expected.to_string(), shown);
+        assert_eq!(
+            StreamError::BadConfig(expected).to_string(),
+            std::format!("unusable matcher configuration: {shown}")
+        );
+    }
+    // The templates' own settings: a template too short, then a threshold not finite.
+    let mut short = templates();
+    short.frames[0] = 1;
+    assert_eq!(
+        Matcher::<'_, Owned, 2, 128, 64, 2>::new(&short, d).err(),
+        Some(StreamError::BadConfig(ConfigError::TemplateFrames {
+            template: 0
+        }))
+    );
+    let mut loose = templates();
+    loose.thresholds[0] = f32::INFINITY;
+    assert_eq!(
+        Matcher::<'_, Owned, 2, 128, 64, 2>::new(&loose, d).err(),
+        Some(StreamError::BadConfig(ConfigError::Threshold {
+            template: 0
+        }))
+    );
+}

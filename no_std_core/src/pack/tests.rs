@@ -96,7 +96,7 @@ fn f32s(vals: &[f32]) -> Vec<u8> {
 }
 
 #[test]
-fn kind_tags() {
+fn kind_tags_round_trip_and_unknown_tags_are_errors() {
     assert_eq!(KindTag::try_from(0), Ok(KindTag::Angle));
     assert_eq!(KindTag::try_from(1), Ok(KindTag::Linear));
     assert_eq!(KindTag::try_from(2), Err(2));
@@ -473,7 +473,7 @@ fn every_truncation_and_extension_is_rejected() {
 }
 
 #[test]
-fn emit_errors() {
+fn emit_rejects_parts_the_format_cannot_hold() {
     let joints = [JointSpec {
         kind: JointKind::Angle,
         weight: 1.0,

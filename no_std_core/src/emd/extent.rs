@@ -12,7 +12,7 @@ use crate::motion::Feature;
 /// whether it is in time order (as features are). One pass ([`Extent::of`]).
 ///
 /// A caller that compares the same sets many times (all pairs of a database) computes each
-/// set's extent once and gives it to [`EmdSolver::start_known`](super::EmdSolver::start_known). An extent carries its set's
+/// set's extent once and gives it to [`EmdSolver::start_known`]. An extent carries its set's
 /// length and its first and last features: one that does not fit the set it is given with is
 /// recomputed, so a stale extent costs a pass, not a wrong bound. (A set changed inside while
 /// its length and ends stayed is the caller's error: its distance may then be wrong, but
@@ -22,6 +22,8 @@ use crate::motion::Feature;
 /// term weighs at least `TIME_SHARE` (0.25) of the largest channel span (lambda times the sets'
 /// joint time span against it): the optimal flow is then close to the monotone one in time (the
 /// soft Sakoe-Chiba band of docs/design.md), which the northwest corner is.
+///
+/// [`EmdSolver::start_known`]: super::EmdSolver::start_known
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Extent {
     pub(super) len: usize,
@@ -80,7 +82,9 @@ impl Extent {
     /// masses give the same total and identical sets normalise to identical masses.
     ///
     /// # Errors
-    /// [`EmdError::NonFinite`], [`EmdError::BadMass`], as [`EmdSolver::emd`](super::EmdSolver::emd) reports them.
+    /// [`EmdError::NonFinite`], [`EmdError::BadMass`], as [`EmdSolver::emd`] reports them.
+    ///
+    /// [`EmdSolver::emd`]: super::EmdSolver::emd
     pub fn of(s: &[Feature]) -> Result<Extent, EmdError> {
         let mut lo = [f32::INFINITY; 3];
         let mut hi = [f32::NEG_INFINITY; 3];

@@ -5,7 +5,7 @@
 //!
 //! Supplies are the masses of set `a`, demands the masses of set `b`, and the cost of moving mass
 //! from `a_i` to `b_j` is the ground distance `d = sqrt(dx² + dy² + dz² + (lambda·dt)²)`
-//! ([`ground_distance`]). With [`JointKind::Angle`](crate::motion::JointKind::Angle) each of dx, dy, dz is taken modulo 360 into
+//! ([`ground_distance`]). With [`JointKind::Angle`] each of dx, dy, dz is taken modulo 360 into
 //! [-180, 180), so a 360-degree offset costs nothing; this stays a metric (the L2 combination of
 //! circle metrics and a line metric). Both sets' masses are normalised to total 1 (their totals
 //! must agree within 1e-3 relative), so the EMD is the minimum total cost and a metric.
@@ -43,7 +43,7 @@
 //!   the perturbed problem is positive, so every pivot strictly decreases the perturbed cost and
 //!   no basis repeats. Degenerate problems (equal masses, duplicated points, zero distances)
 //!   therefore need no special case. A pivot cap, far above what is ever needed, turns a numerical
-//!   failure into [`EmdError::IterationLimit`](crate::error::EmdError::IterationLimit) instead of a loop.
+//!   failure into [`EmdError::IterationLimit`] instead of a loop.
 //!
 //! One point against many, and two against two, are solved in closed form.
 //!
@@ -74,6 +74,9 @@
 //! - `start`: validation, the cost matrix and the starting bases.
 //! - `pivot`: pricing, the pivot and the potentials.
 //! - `closed`: one point against many, two against two.
+//!
+//! [`JointKind::Angle`]: crate::motion::JointKind::Angle
+//! [`EmdError::IterationLimit`]: crate::error::EmdError::IterationLimit
 
 // Index loops over parallel per-row and per-column arrays read more plainly than zipped iterators.
 #![allow(clippy::needless_range_loop)]

@@ -151,14 +151,14 @@ impl<const N: usize> EmdSolver<N> {
     /// smallest flow among the arcs the cycle decreases), move θ around the cycle, re-hang the cut
     /// subtree from the entering arc, and update the potentials.
     ///
-    /// A narrow problem (at most 64 nodes) keeps each node's subtree as a bit set: the apex is
-    /// the first node above the row whose set holds the column, the sets change only along the
-    /// cycle, and the cut subtree's potentials all shift by the entering cell's reduced cost, one
-    /// add per node with no tree walk (a walk's data-dependent branches would cost a third of
-    /// the solver's time). The shifts carry rounding from pivot to pivot, so every `n + m` pivots the
-    /// potentials are recomputed fresh from the costs: their error stays within the chain of
-    /// `n + m` roundings that the pricing tolerance allows for. A wide problem finds the apex by
-    /// marks and recomputes every potential fresh at each pivot. O(cycle + n + m).
+    /// A narrow problem (at most 64 nodes) keeps each node's subtree as a bit set: the apex is the
+    /// first node above the row whose set holds the column, the sets change only along the cycle,
+    /// and the cut subtree's potentials all shift by the entering cell's reduced cost, one add per
+    /// node with no tree walk (a walk's data-dependent branches would cost a third of the solver's
+    /// time). The shifts carry rounding from pivot to pivot, so every `n + m` pivots the potentials
+    /// are recomputed fresh from the costs: their error stays within the chain of `n + m` roundings
+    /// that the pricing tolerance allows for. A wide problem finds the apex by marks and recomputes
+    /// every potential fresh at each pivot. O(cycle + n + m).
     ///
     /// # Errors
     /// [`EmdError::Numerical`] if the tree walk meets an inconsistency (never expected: a guard

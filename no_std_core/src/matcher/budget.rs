@@ -1,11 +1,13 @@
 //! The work budget of a frame and the queue of evaluations it leaves: the charges per key point
-//! ([`MatcherConfig::budget`](super::MatcherConfig::budget)'s unit is an EMD cost-matrix cell), the ring of hop boundaries
+//! ([`MatcherConfig::budget`]'s unit is an EMD cost-matrix cell), the ring of hop boundaries
 //! waiting with their samples ([`BACKLOG`]), and the loop that works through them, oldest first,
 //! deciding each template whose windows are done.
 //!
 //! The windows of one boundary are evaluated by `evaluation`. Storage is the matcher's own
 //! (a ring of [`BACKLOG`] boundaries); nothing allocates or panics: a full queue or a late
 //! evaluation is dropped and counted.
+//!
+//! [`MatcherConfig::budget`]: super::MatcherConfig::budget
 
 use crate::error::StreamError;
 use crate::motion::Instant;
@@ -15,16 +17,20 @@ use super::state::*;
 use super::templates::*;
 use super::window::*;
 
-/// Most evaluations queued at once: with [`MatcherConfig::budget`](super::MatcherConfig::budget), the hop boundaries that
+/// Most evaluations queued at once: with [`MatcherConfig::budget`], the hop boundaries that
 /// arrive while an evaluation is carried over frames wait for it (with their frames' samples),
 /// up to this many including the one under way; a boundary finding the queue full is dropped
 /// ([`MatcherStats::dropped_evaluations`]).
+///
+/// [`MatcherConfig::budget`]: super::MatcherConfig::budget
 pub const BACKLOG: usize = 4;
 
-/// Work ([`MatcherConfig::budget`](super::MatcherConfig::budget)'s unit, an EMD cost-matrix cell) charged per key point for
+/// Work ([`MatcherConfig::budget`]'s unit, an EMD cost-matrix cell) charged per key point for
 /// a window's features, for its motion (the motion gate's path length), for its centroids
 /// (three sines and cosines a point), and for decoding a template and its time bound: about
 /// their cost on a Cortex-M4F relative to a cell.
+///
+/// [`MatcherConfig::budget`]: super::MatcherConfig::budget
 pub(super) const WINDOW_WORK: u32 = 2;
 pub(super) const MOTION_WORK: u32 = 1;
 pub(super) const CENTROID_WORK: u32 = 8;

@@ -68,36 +68,46 @@ pub struct MatcherConfig {
     pub compete: Option<Competition>,
     /// The motion gate g (at least 1): a window is compared with a template only when its
     /// motion, `sum_j W_j` times the path length of joint j's key points, is within a factor g
-    /// of the template's ([`motion`](super::motion)); a window moving much less (a rest pose) or much more than
+    /// of the template's ([`motion`]); a window moving much less (a rest pose) or much more than
     /// the template is skipped. `None`: every window is compared (the paper's rule).
+    ///
+    /// [`motion`]: super::motion
     pub motion_gate: Option<f32>,
     /// The work one frame may spend on evaluation (at least 1), in EMD cost-matrix cells
-    /// ([`EmdSolver::work`](crate::emd::EmdSolver::work): the cost matrix and starting basis of a solve, the cells each
+    /// ([`EmdSolver::work`]: the cost matrix and starting basis of a solve, the cells each
     /// pivot prices), with a charge per key point for window features, centroids and template
     /// decoding. An evaluation the budget stops carries on at the next frames, down to the
     /// pivots of one EMD (the solver keeps its basis). The hop boundaries that arrive meanwhile
-    /// are queued with their frames' samples (up to [`BACKLOG`](super::BACKLOG), the one under way included),
+    /// are queued with their frames' samples (up to [`BACKLOG`], the one under way included),
     /// and each is evaluated in turn on the windows that end there, with the features those
-    /// windows had at that frame ([`Incremental::window_to`](crate::incremental::Incremental::window_to)): every distance is the one an
+    /// windows had at that frame ([`Incremental::window_to`]): every distance is the one an
     /// unlimited matcher computes, bit for bit, and so are the events, only decided later
     /// (their `decided_at`). When the budget is short of the stream's work: a queued boundary
     /// more than a hop late gives way to the next one, a full queue drops the new boundary, and
-    /// an evaluation not finished [`max_lag`](super::max_lag) frames after its boundary is dropped (the rings
-    /// hold no more: the window ring `W` must hold the longest window plus [`max_lag`](super::max_lag));
-    /// all are counted in [`MatcherStats::dropped_evaluations`](super::MatcherStats::dropped_evaluations), and the curves then miss
+    /// an evaluation not finished [`max_lag`] frames after its boundary is dropped (the rings
+    /// hold no more: the window ring `W` must hold the longest window plus [`max_lag`]);
+    /// all are counted in [`MatcherStats::dropped_evaluations`], and the curves then miss
     /// those samples. A frame spends at most the budget plus one step (an EMD's set-up, about
     /// `3 P²` cells, or one pivot): for a real-time part, at the price of later decisions.
     /// `None`: each evaluation is done within its frame.
+    ///
+    /// [`EmdSolver::work`]: crate::emd::EmdSolver::work
+    /// [`BACKLOG`]: super::BACKLOG
+    /// [`Incremental::window_to`]: crate::incremental::Incremental::window_to
+    /// [`max_lag`]: super::max_lag
+    /// [`MatcherStats::dropped_evaluations`]: super::MatcherStats::dropped_evaluations
     pub budget: Option<u32>,
-    /// Refined incremental features, `0 < f <= 1`: the simplifiers keep their key points at
-    /// `f` times the templates' epsilon, and each window's points are simplified again by
-    /// Douglas-Peucker at epsilon ([`Incremental::refined_window_to`](crate::incremental::Incremental::refined_window_to)), which keeps the
-    /// vertices batch DP would keep if the window's points were its samples. The smaller `f`,
-    /// the nearer the features are to batch DP over the raw window (as `f` goes to 0 the points
-    /// are the samples), at the price of more key points (capacity `P`) and a DP a window and
-    /// joint (docs/measurements.md). Every sample is within `(1 + f)` epsilon of the window's features. The
-    /// motion gate then measures the refined features, as in batch mode. Only for
+    /// Refined incremental features, `0 < f <= 1`: the simplifiers keep their key points at `f`
+    /// times the templates' epsilon, and each window's points are simplified again by
+    /// Douglas-Peucker at epsilon ([`Incremental::refined_window_to`]), which keeps the vertices
+    /// batch DP would keep if the window's points were its samples. The smaller `f`, the nearer the
+    /// features are to batch DP over the raw window (as `f` goes to 0 the points are the samples),
+    /// at the price of more key points (capacity `P`) and a DP a window and joint
+    /// (docs/measurements.md). Every sample is within `(1 + f)` epsilon of the window's features.
+    /// The motion gate then measures the refined features, as in batch mode. Only for
     /// [`FeatureMode::Incremental`]. `None`: the simplifiers' key points at epsilon.
+    ///
+    /// [`Incremental::refined_window_to`]: crate::incremental::Incremental::refined_window_to
     pub refine: Option<f32>,
 }
 
@@ -160,8 +170,8 @@ impl MatcherConfig {
 }
 
 impl Default for MatcherConfig {
-    /// Hop 1, scales 0.8, 1 and 1.25 (docs/design.md), refractory half a template, incremental, EMD,
-    /// no competition.
+    /// Hop 1, scales 0.8, 1 and 1.25 (docs/design.md), refractory half a template, incremental,
+    /// EMD, no competition.
     fn default() -> Self {
         MatcherConfig {
             hop: 1,

@@ -1,7 +1,7 @@
 //! The streaming matcher: feed it frames, it fires an event the moment the recent motion matches
 //! one of a few preloaded templates (docs/design.md, "Streaming, in the core").
 //!
-//! Per joint an [`Incremental`](crate::incremental::Incremental) simplifier keeps epsilon-bounded key points as frames arrive.
+//! Per joint an [`Incremental`] simplifier keeps epsilon-bounded key points as frames arrive.
 //! Every `hop` frames, for each template k (duration T_k frames) and each time scale s of a small
 //! set (default 0.8, 1, 1.25), the features of the window `[now - s (T_k - 1), now]` are compared
 //! with the template's by the motion distance (paper eq. 1) with the template's threshold as the
@@ -78,6 +78,8 @@
 //! - `window`: a window's frames, features, centroids and motion.
 //! - `event`: the decision on a distance curve, events, competition.
 //! - `spring`: the SPRING step.
+//!
+//! [`Incremental`]: crate::incremental::Incremental
 
 mod bounds;
 mod budget;

@@ -133,13 +133,15 @@ impl PackParts<'_> {
     }
 
     /// Write the pack into `out`; returns its length ([`PackParts::buffer_len`]). The written
-    /// bytes are then read back with the parser's rules, so what `emit` accepts, [`Pack::parse`](super::Pack::parse)
+    /// bytes are then read back with the parser's rules, so what `emit` accepts, [`Pack::parse`]
     /// accepts.
     ///
     /// # Errors
     /// As [`PackParts::buffer_len`]; [`EmitError::BufferTooSmall`]; [`EmitError::Invalid`] when a
     /// value breaks a rule of the format (NaN, negative weight, masses not summing to 1, no
     /// joint, ...).
+    ///
+    /// [`Pack::parse`]: super::Pack::parse
     pub fn emit(&self, out: &mut [u8]) -> Result<usize, EmitError> {
         let needed = self.buffer_len()?;
         if out.len() < needed {

@@ -21,9 +21,9 @@
 //!
 //! # Validation
 //!
-//! In this order: the magic ([`PackError::BadMagic`](crate::error::PackError::BadMagic)), the version
-//! ([`PackError::UnsupportedVersion`](crate::error::PackError::UnsupportedVersion): checked before the checksum, so that a later version with
-//! another layout is named as such), the flags, the checksum ([`PackError::ChecksumMismatch`](crate::error::PackError::ChecksumMismatch):
+//! In this order: the magic ([`PackError::BadMagic`]), the version
+//! ([`PackError::UnsupportedVersion`]: checked before the checksum, so that a later version with
+//! another layout is named as such), the flags, the checksum ([`PackError::ChecksumMismatch`]:
 //! any corruption or truncation of a pack ends here), then every grammar item: lengths against
 //! the remaining bytes with checked arithmetic, UTF-8 names and labels, every float finite,
 //! weights, lambda, epsilon and thresholds at least 0, fps above 0, at least one joint, per joint
@@ -45,6 +45,10 @@
 //! - `parse`: the nom grammar and the walk over a pack ([`validate`]).
 //! - `view`: the validated views [`Pack`] and [`TemplateView`].
 //! - `emit`: [`PackParts`], its size and its emitter.
+//!
+//! [`PackError::BadMagic`]: crate::error::PackError::BadMagic
+//! [`PackError::UnsupportedVersion`]: crate::error::PackError::UnsupportedVersion
+//! [`PackError::ChecksumMismatch`]: crate::error::PackError::ChecksumMismatch
 
 mod emit;
 mod parse;

@@ -1,9 +1,9 @@
 //! Unit tests of the solver: both starting bases, known extents, resumed solves, closed forms,
 //! errors.
 
-use super::extent::*;
-use super::ground::*;
-use super::solver::*;
+use super::extent::{mass_total, mass_total_fixed, Extent};
+use super::ground::{ground_distance, wrap_abs_fast, Ground};
+use super::solver::EmdSolver;
 use crate::error::EmdError;
 use crate::motion::{wrap180, Feature, JointKind};
 use crate::test_rng::Rng;

@@ -7,9 +7,9 @@
 
 use crate::distance::{time_bound, Centroid};
 
-use super::budget::*;
-use super::state::*;
-use super::templates::*;
+use super::budget::CENTROID_WORK;
+use super::state::Matcher;
+use super::templates::Templates;
 
 impl<
         't,

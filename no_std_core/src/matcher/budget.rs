@@ -12,15 +12,15 @@
 use crate::error::StreamError;
 use crate::motion::Instant;
 
-use super::event::*;
-use super::state::*;
-use super::templates::*;
-use super::window::*;
+use super::event::Event;
+use super::state::Matcher;
+use super::templates::Templates;
+use super::window::NO_WINDOW;
 
 /// Most evaluations queued at once: with [`MatcherConfig::budget`], the hop boundaries that
 /// arrive while an evaluation is carried over frames wait for it (with their frames' samples),
 /// up to this many including the one under way; a boundary finding the queue full is dropped
-/// ([`MatcherStats::dropped_evaluations`]).
+/// ([`MatcherStats::dropped_evaluations`](super::MatcherStats::dropped_evaluations)).
 ///
 /// [`MatcherConfig::budget`]: super::MatcherConfig::budget
 pub const BACKLOG: usize = 4;

@@ -10,10 +10,10 @@ use crate::distance::{given_bounds, Distance, JointSum};
 use crate::error::StreamError;
 use crate::motion::Feature;
 
-use super::budget::*;
-use super::state::*;
-use super::templates::*;
-use super::window::*;
+use super::budget::TEMPLATE_WORK;
+use super::state::Matcher;
+use super::templates::Templates;
+use super::window::{window_frames, Scan, Window};
 
 /// A template window whose joint sum is under way.
 #[derive(Debug, Clone, Copy)]

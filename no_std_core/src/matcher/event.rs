@@ -7,9 +7,9 @@
 
 use crate::motion::Instant;
 
-use super::state::*;
-use super::templates::*;
-use super::window::*;
+use super::state::Matcher;
+use super::templates::Templates;
+use super::window::{Window, NO_WINDOW};
 
 /// A match: a template's distance curve had a local minimum below its threshold.
 #[derive(Debug, Clone, Copy, PartialEq)]

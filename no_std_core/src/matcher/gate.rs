@@ -7,11 +7,11 @@
 use crate::error::StreamError;
 use crate::incremental::KeyPoint;
 
-use super::budget::*;
-use super::config::*;
-use super::state::*;
-use super::templates::*;
-use super::window::*;
+use super::budget::MOTION_WORK;
+use super::config::FeatureMode;
+use super::state::Matcher;
+use super::templates::Templates;
+use super::window::{motion, Scan};
 
 impl<
         't,

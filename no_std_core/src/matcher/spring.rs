@@ -9,9 +9,9 @@ use crate::dtw::FrameMetric;
 use crate::error::StreamError;
 use crate::motion::Instant;
 
-use super::event::*;
-use super::state::*;
-use super::templates::*;
+use super::event::Event;
+use super::state::Matcher;
+use super::templates::Templates;
 
 impl<
         't,

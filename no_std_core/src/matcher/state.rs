@@ -15,12 +15,12 @@ use crate::motion::{AngleUnwrapper, Feature, Instant, JointKind, Sample};
 use crate::spring::Spring;
 
 use super::bounds::joint_order;
-use super::budget::*;
-use super::config::*;
+use super::budget::{max_lag, BACKLOG};
+use super::config::{FeatureMode, MatcherConfig, Metric};
 use super::evaluation::Active;
-use super::event::*;
-use super::templates::*;
-use super::window::*;
+use super::event::{Event, Track, IDLE};
+use super::templates::{decode, Templates};
+use super::window::{motion, window_frames, Window, NO_WINDOW};
 
 /// Counters since the matcher was made.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

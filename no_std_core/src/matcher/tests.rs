@@ -1,13 +1,13 @@
 //! Unit tests of the matcher on a synthetic stream: events at the gestures, SPRING, competition,
 //! the motion gate, budgets, batch and refined features, bad frames, capacities and settings.
 
-use super::bounds::*;
-use super::budget::*;
-use super::config::*;
-use super::event::*;
-use super::state::*;
-use super::templates::*;
-use super::window::*;
+use super::bounds::joint_order;
+use super::budget::max_lag;
+use super::config::{Competition, FeatureMode, MatcherConfig, Metric};
+use super::event::Event;
+use super::state::{Matcher, MatcherStats};
+use super::templates::Templates;
+use super::window::motion;
 use crate::distance::Centroid;
 use crate::emd::Ground;
 use crate::error::{Capacity, ConfigError, StreamError};

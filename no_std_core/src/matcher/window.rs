@@ -13,10 +13,10 @@ use crate::incremental::KeyPoint;
 use crate::motion::{Feature, Instant};
 use crate::simplify::simplify;
 
-use super::budget::*;
-use super::config::*;
-use super::state::*;
-use super::templates::*;
+use super::budget::{CENTROID_WORK, WINDOW_WORK};
+use super::config::FeatureMode;
+use super::state::Matcher;
+use super::templates::Templates;
 
 /// A window of the stream as an event reports it: the times of its first and last frames (taken
 /// when it was evaluated: the ring of times may have moved past its start by the decision) and
@@ -43,8 +43,8 @@ pub(super) const NO_WINDOW: Window = Window {
     scale: 1.0,
 };
 
-/// Frames of the window for a template of `frames` frames at scale `s`: `round(s (frames - 1)) + 1`,
-/// at least 2.
+/// Frames of the window for a template of `frames` frames at scale `s`:
+/// `round(s (frames - 1)) + 1`, at least 2.
 pub fn window_frames(frames: u32, s: f32) -> u64 {
     let span = crate::float::max(libm::roundf(s * (frames.saturating_sub(1)) as f32), 1.0);
     span as u64 + 1
@@ -54,6 +54,8 @@ pub fn window_frames(frames: u32, s: f32) -> u64 {
 /// through joint j's key points (in the data's units: degrees along unwrapped angles, metres
 /// for positions). The motion gate ([`MatcherConfig::motion_gate`]) compares a window's with a
 /// template's. Non-finite steps count 0.
+///
+/// [`MatcherConfig::motion_gate`]: super::MatcherConfig::motion_gate
 pub fn motion<const P: usize>(sets: &[[Feature; P]], lens: &[usize], weights: &[f32]) -> f32 {
     let mut total = 0.0f32;
     for ((set, &len), &w) in sets.iter().zip(lens).zip(weights) {

@@ -10,7 +10,9 @@ use crate::error::{Capacity, EmitError};
 use crate::motion::{Feature, JointKind, Sample};
 
 use super::parse::validate;
-use super::wire::*;
+use super::wire::{
+    checksum, KindTag, CHECKSUM_LEN, FEATURE_LEN, HEADER_LEN, MAGIC, SAMPLE_LEN, VERSION,
+};
 
 /// A joint to write into a pack.
 #[derive(Debug, Clone, Copy, PartialEq)]

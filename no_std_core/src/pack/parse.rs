@@ -16,7 +16,10 @@ use crate::error::{Capacity, PackError};
 use crate::motion::{Feature, JointKind, Sample};
 
 use super::view::{Header, JointInfo, TemplateIndex};
-use super::wire::*;
+use super::wire::{
+    checksum, KindTag, CHECKSUM_LEN, FEATURE_LEN, HEADER_LEN, MAGIC, MASS_TOLERANCE, SAMPLE_LEN,
+    VERSION,
+};
 
 /// A parse failure inside the grammar: `rest` is the length of the input where the item starts,
 /// turned into an absolute offset at the top (`total - rest`). `problem: None` means the bytes

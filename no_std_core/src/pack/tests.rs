@@ -1,10 +1,13 @@
 //! Unit tests of the pack: each grammar item, parsing back what was emitted, every corruption
 //! and truncation rejected, the emitter's errors.
 
-use super::emit::*;
-use super::parse::*;
-use super::view::*;
-use super::wire::*;
+use super::emit::{JointSpec, PackParts, TemplateSpec};
+use super::parse::{
+    check_crc, feature, header, joint_entry, joint_features, sample, short_str, spring_block,
+    template, to_error, validate, Res,
+};
+use super::view::{Header, JointInfo, Pack};
+use super::wire::{checksum, KindTag, CHECKSUM_LEN, HEADER_LEN};
 use crate::error::{Capacity, EmitError, PackError};
 use crate::motion::{Feature, JointKind, Sample};
 use crate::simplify::assign_masses;

@@ -9,7 +9,7 @@ use crate::error::{Capacity, PackError};
 use crate::motion::{Feature, JointKind, Sample};
 
 use super::parse::{feature, joint_entry, sample, to_error, walk, Problem};
-use super::wire::*;
+use super::wire::{read_u16, FEATURE_LEN, SAMPLE_LEN};
 
 /// The fixed header of a pack, validated.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -2,7 +2,7 @@
 //!
 //! A motion is J joints, each a point `p(t)` in R^3 per frame: an Euler rotation in degrees (BVH,
 //! AMC), a position, or three sensor axes; a joint with fewer than three channels pads with 0
-//! (`../shared/DESIGN.md`, "Motion"). What a joint's numbers mean is told by its [`JointKind`]:
+//! (docs/design.md, "Motion"). What a joint's numbers mean is told by its [`JointKind`]:
 //! angles are unwrapped within a clip ([`unwrap_angles`], [`AngleUnwrapper`]) and compared modulo
 //! 360 between clips ([`wrap180`]); linear channels use plain differences.
 //!
@@ -120,7 +120,7 @@ pub fn wrap180(d: f32) -> f32 {
 
 /// Incremental unwrapping of one angle channel: each value is moved by a multiple of 360 so that it
 /// lies within 180 degrees of the previous output, so a crossing of +-180 is not a 360-degree jump
-/// and Douglas-Peucker sees a continuous curve (DESIGN.md, "Angles").
+/// and Douglas-Peucker sees a continuous curve (docs/design.md, "Angles").
 ///
 /// Non-finite inputs pass through unchanged and do not disturb the state.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -177,7 +177,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn wrap180_range() {
+    fn wrap180_lands_in_minus_180_to_180() {
         for &(d, w) in &[
             (0.0, 0.0),
             (180.0, -180.0),
@@ -204,7 +204,7 @@ mod tests {
     }
 
     #[test]
-    fn unwrap_crossing() {
+    fn unwrapping_crosses_180_continuously() {
         let mut v = [170.0, 179.0, -179.0, -170.0, 175.0];
         unwrap_angles(&mut v);
         assert_eq!(v, [170.0, 179.0, 181.0, 190.0, 175.0]);
@@ -219,7 +219,7 @@ mod tests {
     }
 
     #[test]
-    fn kind_diff() {
+    fn angle_differences_wrap_and_linear_ones_do_not() {
         assert_eq!(JointKind::Angle.diff(179.0, -179.0), -2.0);
         assert_eq!(JointKind::Linear.diff(179.0, -179.0), 358.0);
     }

@@ -20,7 +20,8 @@ use clap::{Args, Subcommand};
 use morphmatch_core::dtw::{self, FrameMetric};
 use morphmatch_core::{EmdSolver, Feature, Ground, JointKind, Sample};
 
-use crate::cli::{Error, EXIT_OK};
+use crate::cli::EXIT_OK;
+use crate::error::Error;
 
 /// The benchmarks.
 #[derive(Debug, Subcommand)]

@@ -20,7 +20,7 @@ use std::collections::BTreeMap;
 
 use morphmatch_core::matcher::{MatcherConfig, Templates};
 
-use crate::cli::Error;
+use crate::error::Error;
 use crate::motion::Clip;
 use crate::spot_eval::{score, Detection, TruthPoint};
 use crate::spotting::{new_matcher, replay, stream_error, SpotEvent, WithThresholds};

@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use crate::bench;
+use crate::error::Error;
 
 /// Success.
 pub const EXIT_OK: u8 = 0;
@@ -99,49 +100,6 @@ pub fn run(cli: Cli) -> Result<u8, Error> {
         Some(Command::Classify(a)) => crate::commands::classify::run(&a),
         Some(Command::Templates(c)) => crate::commands::templates::run(&c),
         Some(Command::Embed(a)) => crate::commands::embed::run(&a),
-    }
-}
-
-/// A command's failure: a context chain ending in a cause, displayed `context: cause`.
-#[derive(Debug)]
-pub struct Error {
-    context: Vec<String>,
-    cause: Box<dyn std::error::Error + Send + Sync>,
-}
-
-impl Error {
-    /// An error from its cause.
-    pub fn new(cause: impl Into<Box<dyn std::error::Error + Send + Sync>>) -> Self {
-        Error {
-            context: Vec::new(),
-            cause: cause.into(),
-        }
-    }
-
-    /// Add a context line in front (e.g. a file name).
-    pub fn context(mut self, c: impl Into<String>) -> Self {
-        self.context.insert(0, c.into());
-        self
-    }
-
-    /// The cause.
-    pub fn cause(&self) -> &(dyn std::error::Error + Send + Sync + 'static) {
-        &*self.cause
-    }
-}
-
-impl std::fmt::Display for Error {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        for c in &self.context {
-            write!(f, "{c}: ")?;
-        }
-        write!(f, "{}", self.cause)
-    }
-}
-
-impl<E: std::error::Error + Send + Sync + 'static> From<E> for Error {
-    fn from(e: E) -> Self {
-        Error::new(e)
     }
 }
 

@@ -13,8 +13,9 @@ use std::collections::BTreeMap;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
-use crate::cli::{Error, EXIT_OK};
+use crate::cli::EXIT_OK;
 use crate::commands::spot::parse_pack;
+use crate::error::Error;
 use crate::pipeline::{Source, WatchError, WatchEvent, Watcher};
 use crate::spot_eval::{quantile, read_truth, score, Detection, TruthPoint};
 

@@ -24,7 +24,7 @@
 
 use std::time::Instant;
 
-use crate::cli::Error;
+use crate::error::Error;
 use crate::metric::{Matcher, Prepared, Space};
 
 /// The recall levels of the interpolated precision-recall curve: 0, 0.1, ..., 1.0.

@@ -22,7 +22,8 @@ use std::time::{Duration, Instant};
 
 use clap::Args;
 
-use crate::cli::{Error, EXIT_OK};
+use crate::cli::EXIT_OK;
+use crate::error::Error;
 
 /// Arguments of `bench latency`.
 #[derive(Debug, Args)]

@@ -18,6 +18,7 @@ pub mod cli;
 pub mod commands;
 pub mod compare;
 pub mod demo;
+pub mod error;
 pub mod eval;
 pub mod formats;
 pub mod latency;

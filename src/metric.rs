@@ -27,8 +27,8 @@ use std::fmt;
 use morphmatch_core::distance::Distance;
 use morphmatch_core::motion::{JointKind, Sample};
 
-use crate::cli::Error;
 use crate::compare::{Comparer, MotionFeatures};
+use crate::error::Error;
 use crate::motion::Clip;
 
 /// A distance between motions.
@@ -565,7 +565,7 @@ mod baselines {
     use morphmatch_core::Sample;
 
     use super::{Outcome, Prepared, QueryEnvelope, Space};
-    use crate::cli::Error;
+    use crate::error::Error;
 
     /// Whether the core's `dtw` and `scaling` modules are wired in.
     pub const AVAILABLE: bool = true;

@@ -60,7 +60,7 @@ use morphmatch_core::error::StreamError;
 use morphmatch_core::matcher::{MatcherConfig, Templates};
 use morphmatch_core::motion::{Instant, JointKind, Sample};
 
-use crate::cli::Error;
+use crate::error::Error;
 use crate::formats::csv::CsvReader;
 use crate::formats::{
     open_stream, FormatError, MotionStream, ReadOptions, StreamFrame, StreamHeader,

@@ -9,7 +9,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::cli::Error;
+use crate::error::Error;
 use crate::eval::{Matrix, RECALL_LEVELS};
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;

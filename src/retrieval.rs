@@ -15,7 +15,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::cli::Error;
+use crate::error::Error;
 use crate::formats::ReadOptions;
 use crate::manifest;
 use crate::metric::{Matcher, Outcome, Prepared, QueryBounds, Space};

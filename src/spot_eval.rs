@@ -13,7 +13,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::cli::Error;
+use crate::error::Error;
 
 /// A truth action point: `file,time_s,label`.
 #[derive(Debug, Clone, PartialEq)]

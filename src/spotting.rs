@@ -197,7 +197,7 @@ impl<T: Templates> Templates for WithThresholds<'_, T> {
 
 /// A matcher's error for the command line: with refined features
 /// ([`MatcherConfig::refine`]), running out of key points says which flag to change.
-pub fn stream_error(e: StreamError, cfg: &MatcherConfig) -> crate::cli::Error {
+pub fn stream_error(e: StreamError, cfg: &MatcherConfig) -> crate::error::Error {
     match (e, cfg.refine) {
         (
             StreamError::CapacityExceeded {
@@ -205,11 +205,11 @@ pub fn stream_error(e: StreamError, cfg: &MatcherConfig) -> crate::cli::Error {
                 capacity,
             },
             Some(f),
-        ) => crate::cli::Error::new(format!(
+        ) => crate::error::Error::new(format!(
             "{e} (--refine {f} simplifies at {f} of epsilon, which keeps more than {capacity} \
              key points a joint over a window here; a larger --refine keeps fewer)"
         )),
-        _ => crate::cli::Error::new(e),
+        _ => crate::error::Error::new(e),
     }
 }
 
@@ -334,10 +334,10 @@ pub fn replay<T: Templates>(
 ///
 /// # Errors
 /// A missing folder or a clip that does not read.
-pub fn demo_clips() -> Result<Vec<(String, Clip)>, crate::cli::Error> {
+pub fn demo_clips() -> Result<Vec<(String, Clip)>, crate::error::Error> {
     let dir = crate::tour::demo_dir();
     let mut paths: Vec<_> = std::fs::read_dir(&dir)
-        .map_err(|e| crate::cli::Error::new(e).context(dir.display().to_string()))?
+        .map_err(|e| crate::error::Error::new(e).context(dir.display().to_string()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e == "bvh"))
         .collect();
@@ -355,7 +355,7 @@ pub fn demo_clips() -> Result<Vec<(String, Clip)>, crate::cli::Error> {
         ));
     }
     if out.is_empty() {
-        return Err(crate::cli::Error::new(format!(
+        return Err(crate::error::Error::new(format!(
             "no BVH clips in {}",
             dir.display()
         )));
@@ -375,9 +375,9 @@ pub fn cut_templates(
     per_clip: usize,
     max: usize,
     factor: f32,
-) -> Result<TemplateSet, crate::cli::Error> {
-    use crate::cli::Error;
+) -> Result<TemplateSet, crate::error::Error> {
     use crate::compare::{Comparer, MotionFeatures};
+    use crate::error::Error;
     const CUT: usize = 120;
     let (_, first) = clips
         .first()

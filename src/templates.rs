@@ -43,8 +43,8 @@ use morphmatch_core::pack::{JointSpec, PackParts, TemplateSpec};
 use morphmatch_core::spring::Spring;
 use morphmatch_core::Feature;
 
-use crate::cli::Error;
 use crate::compare::{Comparer, MotionFeatures};
+use crate::error::Error;
 use crate::motion::Clip;
 use crate::spotting::{Template, TemplateSet};
 

@@ -9,8 +9,9 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::cli::{Error, EXIT_OK};
+use crate::cli::EXIT_OK;
 use crate::compare::{Comparer, MotionFeatures};
+use crate::error::Error;
 use crate::formats::{read_path, ReadOptions};
 use crate::weights::default_weights;
 

@@ -28,7 +28,8 @@ use serde_json::json;
 
 use super::eval::Progress;
 use super::search::{prepare_all, ProtocolArgs};
-use crate::cli::{Error, EXIT_OK};
+use crate::cli::EXIT_OK;
+use crate::error::Error;
 use crate::eval::Confusion;
 use crate::formats::{ucr, Layout, ReadOptions};
 use crate::manifest;

@@ -11,7 +11,8 @@ use clap::{Args, ValueEnum};
 use morphmatch_core::motion::JointKind;
 
 use super::ReadArgs;
-use crate::cli::{Error, EXIT_OK};
+use crate::cli::EXIT_OK;
+use crate::error::Error;
 use crate::motion::Clip;
 
 /// Output formats.

@@ -48,11 +48,12 @@ use morphmatch_core::matcher::{FeatureMode, Matcher, MatcherConfig, Metric};
 use morphmatch_core::motion::{Feature, Instant, Sample};
 use morphmatch_core::pack::Pack;
 
-use crate::cli::{Error, EXIT_OK};
+use crate::cli::EXIT_OK;
 use crate::commands::spot::{
     conform, matcher_config, pack_joint_names, parse_pack, read_pack_bytes, MatchArgs, MetricArg,
 };
 use crate::commands::ReadArgs;
+use crate::error::Error;
 use crate::spotting::{new_matcher, replay, SpotEvent, WithThresholds};
 use crate::spotting::{Template, TemplateSet};
 

@@ -16,7 +16,8 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
 use super::search::{prepare_all, ProtocolArgs};
-use crate::cli::{Error, EXIT_OK};
+use crate::cli::EXIT_OK;
+use crate::error::Error;
 use crate::eval::{self, Matrix, PrSummary, RECALL_LEVELS};
 use crate::formats::{Layout, ReadOptions};
 use crate::manifest;

@@ -18,7 +18,8 @@ use super::spot::{
 };
 use super::ReadArgs;
 use crate::calibrate::{detections, spot_all, sweep, Recording, Sweep};
-use crate::cli::{Error, EXIT_OK};
+use crate::cli::EXIT_OK;
+use crate::error::Error;
 use crate::spot_eval::{quantile, read_truth, score, SpotScore};
 use crate::spotting::WithThresholds;
 

@@ -10,7 +10,8 @@ use morphmatch_core::motion::JointKind;
 use morphmatch_core::simplify::DEFAULT_EPSILON;
 
 use super::ReadArgs;
-use crate::cli::{Error, EXIT_OK};
+use crate::cli::EXIT_OK;
+use crate::error::Error;
 use crate::weights::{self, Weighting};
 
 /// Arguments of `features`.

@@ -7,7 +7,8 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::ReadArgs;
-use crate::cli::{Error, EXIT_ERROR, EXIT_OK};
+use crate::cli::{EXIT_ERROR, EXIT_OK};
+use crate::error::Error;
 use crate::motion::Clip;
 
 /// Arguments of `info`.

@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use crate::cli::Error;
+use crate::error::Error;
 use crate::formats::{read_path, Layout, ReadOptions};
 use crate::motion::Clip;
 

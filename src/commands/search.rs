@@ -9,7 +9,8 @@ use std::time::Instant;
 use clap::Args;
 
 use super::ReadArgs;
-use crate::cli::{Error, EXIT_NOT_FOUND, EXIT_OK};
+use crate::cli::{EXIT_NOT_FOUND, EXIT_OK};
+use crate::error::Error;
 use crate::metric::{Matcher, Metric, Prepared, Protocol, RootVelocity, Space};
 use crate::motion::Clip;
 use crate::retrieval::{self, knn};

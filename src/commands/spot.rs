@@ -19,8 +19,9 @@ use morphmatch_core::matcher::{
 };
 use morphmatch_core::pack::Pack;
 
-use crate::cli::{Error, EXIT_NOT_FOUND, EXIT_OK};
+use crate::cli::{EXIT_NOT_FOUND, EXIT_OK};
 use crate::commands::ReadArgs;
+use crate::error::Error;
 use crate::motion::Clip;
 use crate::spotting::{new_matcher, replay, stream_error, SpotEvent, WithThresholds, TEMPLATES};
 

@@ -17,7 +17,8 @@ use clap::Args;
 
 use super::spot::{matcher_config, read_pack_bytes, MatchArgs};
 use super::ReadArgs;
-use crate::cli::{Error, EXIT_OK};
+use crate::cli::EXIT_OK;
+use crate::error::Error;
 use crate::pipeline::{Source, WatchConfig, WatchError, WatchEvent, Watcher};
 
 /// Arguments of `watch`.

@@ -9,8 +9,8 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use morphmatch::formats::bvh::{parse_str, BvhReader};
-use morphmatch::formats::{read_stream, ReadOptions};
+use morphmatch::io::formats::bvh::{parse_str, BvhReader};
+use morphmatch::io::formats::{read_stream, ReadOptions};
 
 fn bvh_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)

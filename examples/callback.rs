@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use morphmatch::pipeline::{Source, WatchEvent, Watcher};
+use morphmatch::spotting::pipeline::{Source, WatchEvent, Watcher};
 
 fn main() -> ExitCode {
     let demo = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/demo");

@@ -15,7 +15,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use morphmatch::pipeline::{Source, WatchEvent, Watcher};
+use morphmatch::spotting::pipeline::{Source, WatchEvent, Watcher};
 use serialport::{SerialPort, TTYPort};
 
 fn main() -> ExitCode {
@@ -69,7 +69,10 @@ fn main() -> ExitCode {
 }
 
 fn report<E: std::fmt::Display>(
-    r: Result<morphmatch::pipeline::Summary, morphmatch::pipeline::WatchError<E>>,
+    r: Result<
+        morphmatch::spotting::pipeline::Summary,
+        morphmatch::spotting::pipeline::WatchError<E>,
+    >,
 ) -> ExitCode {
     match r {
         Ok(s) => {

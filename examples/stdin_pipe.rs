@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use std::process::{Command, ExitCode, Stdio};
 use std::time::{Duration, Instant};
 
-use morphmatch::pipeline::{Source, WatchEvent, Watcher};
+use morphmatch::spotting::pipeline::{Source, WatchEvent, Watcher};
 
 fn demo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/demo")

@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use morphmatch::formats::{open_stream, Layout, ReadOptions, StreamFrame};
+use morphmatch::io::formats::{open_stream, Layout, ReadOptions, StreamFrame};
 
 fn main() -> ExitCode {
     let mut args = std::env::args().skip(1);

@@ -5,34 +5,45 @@
 //! the Earth Mover's Distance of "Motion Retrieval Based on Energy Morphing" (Tam, Zheng, Corbyn,
 //! Lau). The matching itself lives in the core; this crate never reimplements it.
 //!
-//! Modules: [`cli`] (the command line), [`mod@bench`] (benchmark commands that print figures),
-//! [`formats`] (BVH, ASF/AMC and delimited-text readers), [`motion`] (the clip model),
-//! [`weights`] (per-joint weights), [`manifest`] (labelled segments), [`commands`] (`info`,
-//! `features`, `convert`, `search`, `eval`, `classify`), [`metric`] (EMD, DTW, US and ED behind
-//! one enum), [`retrieval`] (databases, k-NN with pruning), [`eval`] (precision-recall, the
-//! paper's section 4), [`plot`] (PNG figures).
+//! The layers, each using only those listed before it (and the core):
+//!
+//! - [`error`]: the front-end's [`Error`](error::Error) and [`Result`](error::Result).
+//! - [`parallel`]: a parallel map and a closure run on a large stack.
+//! - [`motion`]: the clip model (joints, kinds, frames, resampling).
+//!   - [`motion::weights`]: per-joint weights of the motion distance.
+//! - [`io`]: reading motion, and where the bundled data lives.
+//!   - [`io::formats`]: BVH, ASF/AMC, delimited text and UCR readers, whole or streamed.
+//!   - [`io::manifest`]: manifests of labelled segments.
+//!   - [`io::serial`]: clean lines from a serial port.
+//! - [`retrieval`]: comparing clips and the paper's experiments.
+//!   - [`retrieval::compare`]: clip features and the core's motion distance.
+//!   - [`retrieval::metric`]: EMD, DTW, Uniform Scaling and Euclidean behind one enum.
+//!   - [`retrieval::search`]: databases and k-nearest-neighbour search with pruning.
+//!   - [`retrieval::eval`]: precision-recall and classification (the paper's section 4).
+//!   - [`retrieval::plot`]: PNG figures.
+//! - [`spotting`]: spotting gestures in streams with the core's matcher.
+//!   - [`spotting::templates`]: templates in memory, the desktop matcher, replaying a clip.
+//!   - [`spotting::setup`]: reading a pack and setting a matcher up.
+//!   - [`spotting::build`]: building template packs from labelled examples.
+//!   - [`spotting::calibrate`]: threshold calibration on recordings with truth.
+//!   - [`spotting::score`]: events against truth action points.
+//!   - [`spotting::pipeline`]: the live pipeline (reader, matcher and sink threads).
+//! - [`cli`]: the command line: dispatch and exit codes.
+//!   - [`cli::args`]: shared flag groups and the value parsers.
+//!   - [`cli::commands`]: one module a command.
+//!   - [`cli::bench`]: benchmark commands that print figures.
+//!   - [`cli::latency`]: `bench latency`, the live pipeline's latency.
+//!   - [`cli::demo`]: the demo, run with no command.
+//!   - [`cli::tour`]: `tour`, the bundled clips compared.
+//!
+//! [`core`] re-exports the core crate.
 
-pub mod bench;
-pub mod calibrate;
 pub mod cli;
-pub mod commands;
-pub mod compare;
-pub mod demo;
 pub mod error;
-pub mod eval;
-pub mod formats;
-pub mod latency;
-pub mod manifest;
-pub mod metric;
+pub mod io;
 pub mod motion;
-pub mod pipeline;
-pub mod plot;
+pub mod parallel;
 pub mod retrieval;
-pub mod serial;
-pub mod spot_eval;
 pub mod spotting;
-pub mod templates;
-pub mod tour;
-pub mod weights;
 
 pub use morphmatch_core as core;

@@ -2,13 +2,13 @@
 
 use std::path::{Path, PathBuf};
 
-use morphmatch::commands::convert::write_clip;
-use morphmatch::formats::bvh::{parse_str, BvhReader};
-use morphmatch::formats::csv::CsvReader;
-use morphmatch::formats::{
+use morphmatch::cli::commands::convert::write_clip;
+use morphmatch::io::formats::bvh::{parse_str, BvhReader};
+use morphmatch::io::formats::csv::CsvReader;
+use morphmatch::io::formats::{
     read_path, read_stream, FormatError, Layout, MotionStream, ReadOptions, StreamFrame,
 };
-use morphmatch::manifest;
+use morphmatch::io::manifest;
 use morphmatch::motion::Clip;
 
 fn data(rel: &str) -> PathBuf {

@@ -3,10 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use morphmatch::formats::ReadOptions;
-use morphmatch::metric::{Matcher, Metric, Prepared, Protocol, Space};
+use morphmatch::io::formats::ReadOptions;
 use morphmatch::motion::Clip;
-use morphmatch::retrieval::{knn, load};
+use morphmatch::retrieval::metric::{Matcher, Metric, Prepared, Protocol, Space};
+use morphmatch::retrieval::search::{knn, load};
 use morphmatch_core::JointKind;
 
 fn data(rel: &str) -> PathBuf {
@@ -114,9 +114,10 @@ fn a_folder_database_labels_by_file_stem() {
 
 #[test]
 fn root_velocity_of_a_walk_points_forward() {
-    let clip = morphmatch::formats::read_path(&data("cmu-demo/07_01.bvh"), &ReadOptions::default())
-        .unwrap();
-    let v = morphmatch::metric::root_velocity(&clip, 1.0).unwrap();
+    let clip =
+        morphmatch::io::formats::read_path(&data("cmu-demo/07_01.bvh"), &ReadOptions::default())
+            .unwrap();
+    let v = morphmatch::retrieval::metric::root_velocity(&clip, 1.0).unwrap();
     let n = v.len() as f32;
     let forward = v.iter().map(|s| s[2]).sum::<f32>() / n;
     let lateral = v.iter().map(|s| s[0]).sum::<f32>() / n;

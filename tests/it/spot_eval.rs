@@ -2,7 +2,7 @@
 
 use std::collections::BTreeMap;
 
-use morphmatch::spot_eval::{match_file, parse_truth, quantile, score, Detection};
+use morphmatch::spotting::score::{match_file, parse_truth, quantile, score, Detection};
 
 fn det(label: &str, t: f64) -> Detection {
     Detection {

@@ -4,9 +4,9 @@
 
 use std::path::Path;
 
-use morphmatch::commands::spot::{matcher_config, MatchArgs};
+use morphmatch::cli::args::{matcher_config, MatchArgs};
 use morphmatch::motion::Clip;
-use morphmatch::spotting::{
+use morphmatch::spotting::templates::{
     cut_templates, demo_clips, new_matcher, replay, SpotEvent, TemplateSet,
 };
 use morphmatch_core::incremental::Incremental;

@@ -229,8 +229,8 @@ fn build_calibrates_on_every_recording_without_its_own_templates() {
     ] {
         let f = cal[metric]["factor"].as_f64().unwrap() as f32;
         let sweep = cal[metric]["macro_f1"].as_array().unwrap();
-        assert_eq!(sweep.len(), morphmatch::calibrate::SWEEP.len());
-        assert!(morphmatch::calibrate::SWEEP.contains(&f), "{cal}");
+        assert_eq!(sweep.len(), morphmatch::spotting::calibrate::SWEEP.len());
+        assert!(morphmatch::spotting::calibrate::SWEEP.contains(&f), "{cal}");
         // The chosen factor has the best F1 of the sweep.
         let best = sweep
             .iter()

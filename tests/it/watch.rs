@@ -408,24 +408,24 @@ fn demo_text(n: usize) -> String {
     t.lines().take(n + 1).collect::<Vec<_>>().join("\n") + "\n"
 }
 
-fn demo_watcher(frames: usize, events: usize) -> morphmatch::pipeline::Watcher {
+fn demo_watcher(frames: usize, events: usize) -> morphmatch::spotting::pipeline::Watcher {
     let bytes = std::fs::read(demo_data("demo.mmpk")).unwrap();
-    let fps = morphmatch::pipeline::Watcher::with_defaults(bytes.clone())
+    let fps = morphmatch::spotting::pipeline::Watcher::with_defaults(bytes.clone())
         .unwrap()
         .fps();
-    let m = morphmatch::commands::spot::MatchArgs::default();
-    let cfg = morphmatch::pipeline::WatchConfig {
-        matcher: morphmatch::commands::spot::matcher_config(&m, fps).unwrap(),
+    let m = morphmatch::cli::args::MatchArgs::default();
+    let cfg = morphmatch::spotting::pipeline::WatchConfig {
+        matcher: morphmatch::cli::args::matcher_config(&m, fps).unwrap(),
         frame_capacity: frames,
         event_capacity: events,
         ..Default::default()
     };
-    morphmatch::pipeline::Watcher::new(bytes, cfg).unwrap()
+    morphmatch::spotting::pipeline::Watcher::new(bytes, cfg).unwrap()
 }
 
 #[test]
 fn a_slow_callback_loses_no_event_of_a_file() {
-    use morphmatch::pipeline::{Source, WatchEvent};
+    use morphmatch::spotting::pipeline::{Source, WatchEvent};
     let file = tmp("slow-sink.csv");
     std::fs::write(&file, demo_text(1200)).unwrap();
     let collect = |slow: bool| {
@@ -452,7 +452,7 @@ fn a_slow_callback_loses_no_event_of_a_file() {
 
 #[test]
 fn a_live_source_drops_the_oldest_frames_and_counts_them() {
-    use morphmatch::pipeline::{Source, WatchEvent};
+    use morphmatch::spotting::pipeline::{Source, WatchEvent};
     // All 1,200 frames arrive at once and the callback is slow: the matcher falls behind.
     let text = demo_text(1200);
     let mut events = 0u64;

@@ -1,0 +1,568 @@
+//! The flag groups several commands share, and the value parsers of every numeric flag.
+//!
+//! Groups: [`ReadArgs`] (how to read motion: every command that reads it), [`MatchArgs`] and
+//! [`MatcherArgs`] (how to spot: `spot`, `eval-spot`, `watch`, `embed`, and `templates build`'s
+//! calibration), [`ProtocolArgs`] (how clips are prepared and compared: `search`, `eval`,
+//! `classify`). The spotting flags become the spotting layer's
+//! [`MatchSettings`](crate::spotting::setup::MatchSettings).
+//!
+//! Values: [`ranged`] parses a number and checks it against an [`Interval`], one parser for
+//! every ranged flag; its message names the interval (`"2" is not a fraction in (0, 1]`).
+//! [`motion_gate`] accepts 0 (off) or a factor of at least 1.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use clap::{Args, ValueEnum};
+use morphmatch_core::matcher::{MatcherConfig, Metric as MatcherMetric};
+
+use crate::error::Error;
+use crate::io::formats::{read_path, Layout, ReadOptions};
+use crate::motion::weights::{self, Weighting};
+use crate::motion::Clip;
+use crate::retrieval::metric::{Metric, Protocol, RootVelocity, Space};
+use crate::spotting::setup::{MatchSettings, MatcherSettings};
+
+/// An interval of accepted values; its ends are open or closed, an infinite end is open.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Interval {
+    low: f64,
+    low_open: bool,
+    high: f64,
+    high_open: bool,
+}
+
+impl Interval {
+    /// `[0, inf)`.
+    pub const NON_NEGATIVE: Interval = Interval::at_least(0.0);
+    /// `(0, inf)`.
+    pub const POSITIVE: Interval = Interval {
+        low: 0.0,
+        low_open: true,
+        high: f64::INFINITY,
+        high_open: true,
+    };
+
+    /// `[low, inf)`.
+    pub const fn at_least(low: f64) -> Interval {
+        Interval {
+            low,
+            low_open: false,
+            high: f64::INFINITY,
+            high_open: true,
+        }
+    }
+
+    /// `[low, high]`.
+    pub const fn closed(low: f64, high: f64) -> Interval {
+        Interval {
+            low,
+            low_open: false,
+            high,
+            high_open: false,
+        }
+    }
+
+    /// `(low, high]`.
+    pub const fn open_closed(low: f64, high: f64) -> Interval {
+        Interval {
+            low,
+            low_open: true,
+            high,
+            high_open: false,
+        }
+    }
+
+    /// Whether `v` is finite and in the interval (NaN never is).
+    pub fn contains(&self, v: f64) -> bool {
+        let above = if self.low_open {
+            v > self.low
+        } else {
+            v >= self.low
+        };
+        let below = if self.high_open {
+            v < self.high
+        } else {
+            v <= self.high
+        };
+        v.is_finite() && above && below
+    }
+}
+
+impl fmt::Display for Interval {
+    /// `>= 0`, `> 0` for a half-line; `in (0, 1]` otherwise.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.high.is_infinite() {
+            let op = if self.low_open { ">" } else { ">=" };
+            write!(f, "{op} {}", self.low)
+        } else {
+            let l = if self.low_open { '(' } else { '[' };
+            let h = if self.high_open { ')' } else { ']' };
+            write!(f, "in {l}{}, {}{h}", self.low, self.high)
+        }
+    }
+}
+
+/// A clap value parser for a number of type `T` in `interval`; `noun` names the value in the
+/// message (`"a fraction"`: `"2" is not a fraction in (0, 1]`).
+pub fn ranged<T>(
+    noun: &'static str,
+    interval: Interval,
+) -> impl Fn(&str) -> Result<T, String> + Clone + Send + Sync + 'static
+where
+    T: FromStr + Into<f64> + Copy + Send + Sync + 'static,
+{
+    move |s: &str| match s.parse::<T>() {
+        Ok(v) if interval.contains(v.into()) => Ok(v),
+        _ => Err(format!("{s:?} is not {noun} {interval}")),
+    }
+}
+
+/// The clap value parser of `--motion-gate`: 0 (off) or a factor of at least 1.
+///
+/// # Errors
+/// Anything else, as a message.
+pub fn motion_gate(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if v == 0.0 || Interval::at_least(1.0).contains(v.into()) => Ok(v),
+        _ => Err(format!("{s:?} is neither 0 (off) nor a factor >= 1")),
+    }
+}
+
+/// How to read a motion file: flags shared by every command that reads motion.
+#[derive(Debug, Clone, Args)]
+pub struct ReadArgs {
+    /// Column layout preset.
+    ///
+    /// `auto` picks the reader by the file's extension (.bvh, .amc, .csv/.tsv/.txt) or header;
+    /// `kinect20` reads MSRC-12 Kinect text: a timestamp in microseconds, then 20 joints x
+    /// (x, y, z, w) with no header (w is dropped).
+    #[arg(long, value_name = "LAYOUT", value_enum, default_value_t = Layout::Auto)]
+    pub layout: Layout,
+
+    /// Frame rate, for files that do not state it.
+    ///
+    /// AMC files assume 120 (CMU's rate) and delimited text without a time column assumes 30;
+    /// given, this overrides any rate the file states.
+    #[arg(long, value_name = "FPS", value_parser = ranged::<f64>("a number", Interval::POSITIVE))]
+    pub fps: Option<f64>,
+
+    /// The ASF skeleton of an AMC file.
+    ///
+    /// By default the only .asf file in the AMC file's folder.
+    #[arg(long, value_name = "FILE")]
+    pub skeleton: Option<PathBuf>,
+
+    /// Column names of delimited text, comma-separated, as a header would give them.
+    ///
+    /// `joint.rx|ry|rz` (angles), `joint.x|y|z` (positions), `joint.tx|ty|tz` (translation, kept
+    /// apart), `time` (seconds), `time_us` (microseconds), `seq_id`, or `_` to skip a column.
+    /// A first line that is a header is then skipped.
+    #[arg(long, value_name = "NAMES", value_delimiter = ',')]
+    pub columns: Option<Vec<String>>,
+
+    /// Keep only the rows of delimited text whose `seq_id` column is ID.
+    ///
+    /// For files holding several sequences, such as mocap6's.
+    #[arg(long, value_name = "ID")]
+    pub sequence: Option<String>,
+
+    /// Make positions relative to this joint, frame by frame (e.g. HipCenter for Kinect).
+    ///
+    /// Only linear (position) joints change; the reference joint becomes zero.
+    #[arg(long, value_name = "JOINT")]
+    pub relative_to: Option<String>,
+
+    /// Keep only these joints, in this order, comma-separated (after --relative-to).
+    ///
+    /// For small configurations, e.g. 6 of a CMU skeleton's 31 joints for a microcontroller.
+    /// Matching against a pack (spot, watch) picks the pack's joints by name in any case.
+    #[arg(long, value_name = "NAMES", value_delimiter = ',')]
+    pub joints: Option<Vec<String>>,
+
+    /// Keep translation channels (the root's position) as extra linear joints `<joint>.t`.
+    ///
+    /// By default they are kept apart from the joints.
+    #[arg(long)]
+    pub translation_as_joint: bool,
+
+    /// First frame to keep (0-based).
+    #[arg(long, value_name = "N")]
+    pub start: Option<usize>,
+
+    /// One past the last frame to keep.
+    #[arg(long, value_name = "N")]
+    pub end: Option<usize>,
+}
+
+impl ReadArgs {
+    /// These flags with the spotting commands' Kinect default: with `--layout kinect20`,
+    /// positions are made relative to HipCenter unless `--relative-to` names another joint, or
+    /// `none` for raw positions. `templates build`, `spot`, `eval-spot` and `watch` share it, so a
+    /// pack and the streams matched against it are prepared alike.
+    pub fn with_kinect_default(&self) -> ReadArgs {
+        let mut r = self.clone();
+        match r.relative_to.as_deref() {
+            Some("none") => r.relative_to = None,
+            None if r.layout == Layout::Kinect20 => r.relative_to = Some("HipCenter".into()),
+            _ => {}
+        }
+        r
+    }
+
+    /// The reader options these flags ask for.
+    pub fn options(&self) -> ReadOptions {
+        ReadOptions {
+            layout: self.layout,
+            fps: self.fps,
+            skeleton: self.skeleton.clone(),
+            columns: self.columns.clone(),
+            sequence: self.sequence.clone(),
+            translation_as_joint: self.translation_as_joint,
+        }
+    }
+
+    /// Read `path` and apply the frame rate, range and reference joint.
+    ///
+    /// # Errors
+    /// The reader's error, or a bad range or joint, with the file as context.
+    pub fn read(&self, path: &Path) -> Result<Clip, Error> {
+        let mut clip = read_path(path, &self.options())?;
+        let name = path.display().to_string();
+        if let Some(f) = self.fps {
+            clip.set_fps(f);
+        }
+        if self.start.is_some() || self.end.is_some() {
+            let s = self.start.unwrap_or(0);
+            let e = self.end.unwrap_or(clip.frame_count());
+            clip = clip
+                .range(s, e)
+                .map_err(|e| Error::new(e).context(name.clone()))?;
+        }
+        if let Some(j) = &self.relative_to {
+            clip.relative_to(j)
+                .map_err(|e| Error::new(e).context(name.clone()))?;
+        }
+        self.select(clip, &name)
+    }
+
+    /// `clip` with only the joints of `--joints` (all without it).
+    ///
+    /// # Errors
+    /// A joint the clip lacks, with `name` as context.
+    pub fn select(&self, clip: Clip, name: &str) -> Result<Clip, Error> {
+        match &self.joints {
+            Some(j) => clip
+                .select_joints(j)
+                .map_err(|e| Error::new(e).context(name.to_string())),
+            None => Ok(clip),
+        }
+    }
+}
+
+/// The distance to spot with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MetricArg {
+    /// The motion distance (EMD over key points), local minima of its curve.
+    Emd,
+    /// SPRING: streaming subsequence DTW over the templates' raw frames.
+    Spring,
+}
+
+/// Matcher flags shared by `spot`, `eval-spot`, `watch` and `embed`.
+#[derive(Debug, Clone, Args)]
+pub struct MatchArgs {
+    /// The distance: emd or spring.
+    ///
+    /// Both run in the core's matcher and give the same events; spring uses each template's
+    /// SPRING threshold and ignores --hop and --scales.
+    #[arg(long, value_name = "METRIC", value_enum, default_value_t = MetricArg::Emd)]
+    pub metric: MetricArg,
+
+    /// Multiply every template's threshold by this (tighter below 1).
+    #[arg(long, value_name = "F", default_value_t = 1.0, value_parser = ranged::<f32>("a number", Interval::NON_NEGATIVE))]
+    pub threshold_scale: f32,
+
+    /// How the matcher evaluates and decides.
+    #[command(flatten)]
+    pub matcher: MatcherArgs,
+}
+
+/// The matcher's evaluation and decision flags: those of `spot`, and those `templates build`
+/// calibrates its thresholds with (so that a pack is calibrated as it will be used).
+#[derive(Debug, Clone, Args)]
+pub struct MatcherArgs {
+    /// Let every template fire on its own, without competition.
+    ///
+    /// By default, events of different templates whose windows overlap by at least
+    /// --overlap of the shorter compete and only the smallest distance/threshold is kept.
+    #[arg(long)]
+    pub no_compete: bool,
+
+    /// Seconds an event waits for competitors before it is released.
+    ///
+    /// Adds to the latency of every event.
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.3, value_parser = ranged::<f64>("a number", Interval::NON_NEGATIVE))]
+    pub hold: f64,
+
+    /// Share of the shorter window two events must overlap by to compete.
+    #[arg(long, value_name = "SHARE", default_value_t = 1.0 / 3.0, value_parser = ranged::<f32>("a share", Interval::closed(0.0, 1.0)))]
+    pub overlap: f32,
+
+    /// Evaluate every N frames.
+    ///
+    /// A larger hop costs less and decides events up to N - 1 frames later.
+    #[arg(long, value_name = "N", default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub hop: u32,
+
+    /// Time scales of the template durations, comma-separated (at most 4).
+    #[arg(long, value_name = "SCALES", value_delimiter = ',', default_value = "0.8,1,1.25",
+          value_parser = ranged::<f32>("a scale", Interval::open_closed(0.0, 4.0)))]
+    pub scales: Vec<f32>,
+
+    /// Compute window features by batch Douglas-Peucker instead of incrementally (a check).
+    #[arg(long)]
+    pub batch: bool,
+
+    /// Refined incremental features: simplify the stream at F times the pack's epsilon and
+    /// each window again by Douglas-Peucker at epsilon (F in (0, 1]).
+    ///
+    /// The smaller F, the nearer the events are to --batch's (README, "Incremental against
+    /// batch features": on the bundled clips 54% of the events differ without, 9% at 0.1), at
+    /// the price of more key points (too many is an error) and a Douglas-Peucker pass per
+    /// window and joint (about 4 times the cost at 0.1).
+    #[arg(long, value_name = "F", value_parser = ranged::<f32>("a fraction", Interval::open_closed(0.0, 1.0)), conflicts_with = "batch")]
+    pub refine: Option<f32>,
+
+    /// Compare a window with a template only when its motion is within this factor of the
+    /// template's (0: every window, the paper's rule).
+    ///
+    /// Motion: the weighted sum over joints of the path length through the key points. A rest
+    /// pose between gestures moves far less than a gesture's template, so it is skipped instead
+    /// of matching a small gesture by accident (README, "Spotting": MSRC-12 F1 0.372 without,
+    /// 0.396 with 2).
+    #[arg(long, value_name = "G", default_value_t = 2.0, value_parser = motion_gate)]
+    pub motion_gate: f32,
+
+    /// Spend at most N units of evaluation work in one frame (0: no limit).
+    ///
+    /// A unit is an EMD cost-matrix cell (set-up or pricing), with a charge per key point for
+    /// window features. An evaluation the budget stops carries on at the next frames, down to
+    /// one EMD's pivots, so no frame costs much more than N units: for a real-time part (the
+    /// Cortex-M4F example runs with 1,800 and hop 4, about 40 instructions a unit there). Hop
+    /// boundaries that arrive meanwhile are queued and evaluated later on the same windows, so
+    /// the events are an unlimited matcher's, decided up to 4 hops later; when the stream's
+    /// work stays above the budget, evaluations are dropped (counted on stderr).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub budget: u32,
+}
+
+impl Default for MatchArgs {
+    /// The flags' own defaults, as `spot` with none of them given (read from clap, so they
+    /// cannot drift from the attributes above).
+    fn default() -> Self {
+        #[derive(clap::Parser)]
+        struct Only {
+            #[command(flatten)]
+            m: MatchArgs,
+        }
+        <Only as clap::Parser>::parse_from(["morphmatch"]).m
+    }
+}
+
+/// How clips are prepared and compared: the paper's protocol by default.
+#[derive(Debug, Clone, Args)]
+pub struct ProtocolArgs {
+    /// Frames every clip is resampled to for EMD, DTW and ED.
+    ///
+    /// The paper resampled its segments to 128 frames. Uniform Scaling keeps each clip's own
+    /// length.
+    #[arg(long, value_name = "N", default_value_t = 128,
+          value_parser = clap::value_parser!(u32).range(2..=(1 << 20)))]
+    pub frames: u32,
+
+    /// DTW's Sakoe-Chiba band, as a fraction of the length.
+    ///
+    /// 0.1 (10%) is the setting of the paper's baseline.
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.1, value_parser = ranged::<f32>("a fraction", Interval::closed(0.0, 1.0)))]
+    pub band: f32,
+
+    /// Uniform Scaling: frames of the query's prefix compared.
+    ///
+    /// 128, as the paper; a clip shorter than this is an error.
+    #[arg(long, value_name = "N", default_value_t = 128,
+          value_parser = clap::value_parser!(u32).range(2..=(1 << 20)))]
+    pub us_query: u32,
+
+    /// Uniform Scaling: the largest stretch factor of a candidate's prefix.
+    ///
+    /// Keogh et al.'s setting here is 1.2.
+    #[arg(long, value_name = "FACTOR", default_value_t = 1.2, value_parser = ranged::<f32>("a stretch factor", Interval::closed(1.0, 4.0)))]
+    pub us_stretch: f32,
+
+    /// Douglas-Peucker tolerance for EMD, in the data's units (degrees for rotations).
+    ///
+    /// The paper's value is 10 (degrees). `classify` on UCR series defaults to a fraction of the
+    /// data's standard deviation instead (see its `--epsilon-std`).
+    #[arg(long, value_name = "E", value_parser = ranged::<f32>("a number", Interval::NON_NEGATIVE))]
+    pub epsilon: Option<f32>,
+
+    /// The EMD ground distance's time scale lambda (paper eq. 3).
+    ///
+    /// 128 by default: the paper counted time in frames of a 128-frame clip.
+    #[arg(long, value_name = "LAMBDA", value_parser = ranged::<f32>("a number", Interval::NON_NEGATIVE))]
+    pub lambda: Option<f32>,
+
+    /// Do not unwrap angle channels within each clip.
+    #[arg(long)]
+    pub no_unwrap: bool,
+
+    /// Joint weights file: `joint weight` lines, `#` comments; joints it omits keep the default.
+    #[arg(long, value_name = "FILE")]
+    pub weights: Option<PathBuf>,
+
+    /// Default weights when no file is given.
+    ///
+    /// `uniform` is the default by measurement (see DESIGN.md); `perceptual` uses the detected
+    /// skeleton's table.
+    #[arg(long, value_name = "WEIGHTING", value_enum)]
+    pub weighting: Option<Weighting>,
+
+    /// Add the root's horizontal velocity in the body's heading frame as a pseudo-joint, scaled.
+    ///
+    /// SCALE multiplies the velocity (data units per second; CMU BVH: inches-like units) to make
+    /// it comparable with the joints' degrees. Off by default: its value is being measured.
+    #[arg(long, value_name = "SCALE", value_parser = ranged::<f32>("a number", Interval::NON_NEGATIVE))]
+    pub root_velocity: Option<f32>,
+
+    /// The root-velocity pseudo-joint's weight.
+    #[arg(long, value_name = "W", default_value_t = 1.0, value_parser = ranged::<f32>("a number", Interval::NON_NEGATIVE),
+          requires = "root_velocity")]
+    pub root_velocity_weight: f32,
+}
+
+impl ProtocolArgs {
+    /// The protocol these flags ask for, with `epsilon` and `lambda` defaults given.
+    pub fn protocol(&self, epsilon: f32, lambda: f32) -> Protocol {
+        Protocol {
+            frames: self.frames as usize,
+            band: self.band,
+            us_query: self.us_query as usize,
+            us_max_stretch: self.us_stretch,
+            epsilon: self.epsilon.unwrap_or(epsilon),
+            lambda: self.lambda.unwrap_or(lambda),
+            unwrap: !self.no_unwrap,
+            root_velocity: self.root_velocity.map(|scale| RootVelocity {
+                scale,
+                weight: self.root_velocity_weight,
+            }),
+        }
+    }
+
+    /// The paper's protocol with these flags: epsilon 10, lambda 128 unless given.
+    pub fn paper(&self) -> Protocol {
+        self.protocol(
+            morphmatch_core::simplify::DEFAULT_EPSILON,
+            morphmatch_core::emd::DEFAULT_LAMBDA,
+        )
+    }
+
+    /// Per-joint weights for clips shaped like `clip`: the file, else the weighting.
+    ///
+    /// # Errors
+    /// A bad weights file.
+    pub fn joint_weights(&self, clip: &Clip) -> Result<Vec<f32>, Error> {
+        Ok(match &self.weights {
+            Some(p) => weights::read_weights_file(p, clip.joint_names())?,
+            None => weights::weights(
+                clip.joint_names(),
+                self.weighting.unwrap_or(weights::DEFAULT_WEIGHTING),
+            ),
+        })
+    }
+
+    /// A space for `metric` over clips shaped like `like`.
+    ///
+    /// # Errors
+    /// As [`Space::new`], or a bad weights file.
+    pub fn space(&self, metric: Metric, protocol: Protocol, like: &Clip) -> Result<Space, Error> {
+        Space::new(metric, protocol, like, self.joint_weights(like)?)
+    }
+}
+
+impl MatcherArgs {
+    /// The matcher settings these flags give.
+    pub fn settings(&self) -> MatcherSettings {
+        MatcherSettings {
+            compete: !self.no_compete,
+            hold_s: self.hold,
+            overlap: self.overlap,
+            hop: self.hop,
+            scales: self.scales.clone(),
+            batch: self.batch,
+            refine: self.refine,
+            motion_gate: self.motion_gate,
+            budget: self.budget,
+        }
+    }
+
+    /// The matcher configuration these flags give for a stream at `fps`, with the EMD metric.
+    ///
+    /// # Errors
+    /// No scale, or more than the core's `MAX_SCALES`.
+    pub fn config(&self, fps: f64) -> Result<MatcherConfig, Error> {
+        self.settings().config(fps)
+    }
+}
+
+impl MatchArgs {
+    /// The spotting settings these flags give.
+    pub fn settings(&self) -> MatchSettings {
+        MatchSettings {
+            metric: match self.metric {
+                MetricArg::Emd => MatcherMetric::Emd,
+                MetricArg::Spring => MatcherMetric::Spring,
+            },
+            threshold_scale: self.threshold_scale,
+            matcher: self.matcher.settings(),
+        }
+    }
+}
+
+/// The matcher configuration of the spotting flags, for a stream at `fps`.
+///
+/// # Errors
+/// No scale, or more than the core's `MAX_SCALES`.
+pub fn matcher_config(m: &MatchArgs, fps: f64) -> Result<MatcherConfig, Error> {
+    m.settings().config(fps)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flag_defaults_are_the_spotting_defaults() {
+        assert_eq!(MatchArgs::default().settings(), MatchSettings::default());
+    }
+
+    #[test]
+    fn ranged_checks_the_interval_and_names_it() {
+        let fraction = ranged::<f32>("a fraction", Interval::open_closed(0.0, 1.0));
+        assert_eq!(fraction("1"), Ok(1.0));
+        assert_eq!(
+            fraction("0").unwrap_err(),
+            "\"0\" is not a fraction in (0, 1]"
+        );
+        let band = ranged::<f32>("a fraction", Interval::closed(0.0, 1.0));
+        assert_eq!(band("0"), Ok(0.0));
+        let n = ranged::<f64>("a number", Interval::NON_NEGATIVE);
+        assert_eq!(n("-1").unwrap_err(), "\"-1\" is not a number >= 0");
+        assert!(n("inf").is_err() && n("NaN").is_err());
+        let p = ranged::<f64>("a number", Interval::POSITIVE);
+        assert_eq!(p("0").unwrap_err(), "\"0\" is not a number > 0");
+        assert_eq!(motion_gate("0"), Ok(0.0));
+        assert!(motion_gate("0.5").is_err());
+    }
+}

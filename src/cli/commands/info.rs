@@ -1,0 +1,131 @@
+//! `morphmatch info FILE...`: format, joints, channels, frames, frame rate and duration of each
+//! file; a bad file prints its error and makes the exit code 2 (the other files are still read).
+
+use std::io::{self, Write};
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::cli::args::ReadArgs;
+use crate::cli::{EXIT_ERROR, EXIT_OK};
+use crate::error::Error;
+use crate::motion::Clip;
+
+/// Arguments of `info`.
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    /// Motion files (`-` reads standard input).
+    #[arg(value_name = "FILE", required = true)]
+    pub files: Vec<PathBuf>,
+
+    /// Print one JSON object a file instead of text.
+    #[arg(long)]
+    pub json: bool,
+
+    /// How to read the files.
+    #[command(flatten)]
+    pub read: ReadArgs,
+}
+
+/// Channel layouts grouped: `Zrotation Yrotation Xrotation x31`.
+fn layout_summary(clip: &Clip) -> String {
+    let mut groups: Vec<(&str, usize)> = Vec::new();
+    for c in clip.channels() {
+        match groups.iter_mut().find(|g| g.0 == c.as_str()) {
+            Some(g) => g.1 += 1,
+            None => groups.push((c, 1)),
+        }
+    }
+    groups
+        .iter()
+        .map(|(c, n)| format!("[{c}] x{n}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The text report of one clip.
+pub fn report(clip: &Clip) -> String {
+    let channels: usize = clip
+        .channels()
+        .iter()
+        .map(|c| c.split_whitespace().count())
+        .sum();
+    let mut s = format!(
+        "{}\n  format: {}\n  joints: {} ({})\n  channels: {} ({})\n",
+        clip.source,
+        clip.format,
+        clip.joint_count(),
+        clip.joint_names().join(" "),
+        channels,
+        layout_summary(clip),
+    );
+    if !clip.translations().is_empty() {
+        let t: Vec<&str> = clip
+            .translations()
+            .iter()
+            .map(|t| t.joint.as_str())
+            .collect();
+        s.push_str(&format!("  translation (kept apart): {}\n", t.join(" ")));
+    }
+    if !clip.ignored_columns().is_empty() {
+        s.push_str(&format!(
+            "  ignored columns: {}\n",
+            clip.ignored_columns().join(" ")
+        ));
+    }
+    s.push_str(&format!(
+        "  frames: {}\n  fps: {}{}\n  duration: {:.3} s\n",
+        clip.frame_count(),
+        clip.fps(),
+        if clip.fps_assumed() {
+            " (assumed; set with --fps)"
+        } else {
+            ""
+        },
+        clip.duration()
+    ));
+    s
+}
+
+/// The JSON report of one clip.
+pub fn report_json(clip: &Clip) -> serde_json::Value {
+    serde_json::json!({
+        "file": clip.source,
+        "format": clip.format,
+        "joints": clip.joint_names(),
+        "channels": clip.channels(),
+        "translations": clip.translations().iter().map(|t| t.joint.clone()).collect::<Vec<_>>(),
+        "frames": clip.frame_count(),
+        "fps": clip.fps(),
+        "fps_assumed": clip.fps_assumed(),
+        "duration_s": clip.duration(),
+    })
+}
+
+/// Run `info`.
+///
+/// # Errors
+/// Only a failure to write to standard output; bad files are reported and give exit code 2.
+pub fn run(a: &InfoArgs) -> Result<u8, Error> {
+    let stdout = io::stdout();
+    let mut out = stdout.lock();
+    let mut code = EXIT_OK;
+    for f in &a.files {
+        match a.read.read(f) {
+            Ok(clip) => {
+                if a.json {
+                    writeln!(out, "{}", report_json(&clip))?;
+                } else {
+                    write!(out, "{}", report(&clip))?;
+                }
+            }
+            Err(e) => {
+                out.flush()?;
+                eprintln!("morphmatch: {e}");
+                code = EXIT_ERROR;
+            }
+        }
+    }
+    out.flush()?;
+    Ok(code)
+}

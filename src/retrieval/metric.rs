@@ -1,0 +1,723 @@
+//! The distances that retrieval, evaluation and classification rank by, behind one enum:
+//! [`Metric::Emd`] (the paper's method, through [`crate::retrieval::compare::Comparer`] over the core's
+//! `motion_distance`), [`Metric::Dtw`] and [`Metric::Us`] (the baselines of the core's `dtw` and
+//! `scaling` modules), and [`Metric::Ed`] (the Euclidean distance of equal-length series).
+//!
+//! A clip is first turned into a [`Prepared`] item by [`Space::prepare`] (features for EMD,
+//! frame-major samples for the others), once; [`Matcher::distance`] then compares two items under
+//! a bound and says either the exact distance or that the distance is provably above the bound
+//! ([`Outcome::Pruned`]), so that a k-NN search can skip full computations without changing its
+//! answer. Nothing here reimplements EMD.
+//!
+//! ## The frame distance (DTW, US, ED)
+//!
+//! Between two frames, `d(a, b) = sum_j W_j · |a_j - b_j|`: the weighted sum over joints of the
+//! Euclidean distance in R^3 between the joints' samples, angle channels differenced modulo 360
+//! (DESIGN.md, "Angles"). ED between two series of the same length is
+//! `sqrt(sum_f d(a_f, b_f)^2)`; for one channel that is the UCR archive's Euclidean distance.
+//!
+//! ## The protocol ([`Protocol`], the paper's section 4)
+//!
+//! EMD, DTW and ED compare clips resampled to 128 frames (DTW with a Sakoe-Chiba band of 10% of
+//! the length); Uniform Scaling compares the segments at their own length, the query's first 128
+//! frames against each candidate's prefixes stretched by factors up to 1.2.
+
+use std::fmt;
+
+use morphmatch_core::distance::Distance;
+use morphmatch_core::motion::{JointKind, Sample};
+
+use crate::error::Error;
+use crate::motion::Clip;
+use crate::retrieval::compare::{Comparer, MotionFeatures};
+
+/// A distance between motions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, clap::ValueEnum)]
+pub enum Metric {
+    /// EMD over Douglas-Peucker features, summed over joints with weights (paper eq. 1-3).
+    Emd,
+    /// Dynamic time warping with a Sakoe-Chiba band; LB_Keogh prunes.
+    Dtw,
+    /// Uniform Scaling (Keogh et al., VLDB 2004): the query's prefix against stretched prefixes.
+    Us,
+    /// Euclidean distance between equal-length series.
+    Ed,
+}
+
+impl Metric {
+    /// The short name (`emd`, `dtw`, `us`, `ed`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::Emd => "emd",
+            Metric::Dtw => "dtw",
+            Metric::Us => "us",
+            Metric::Ed => "ed",
+        }
+    }
+
+    /// Whether `distance(a, b) == distance(b, a)` (US compares a query prefix: it is not).
+    pub fn symmetric(self) -> bool {
+        !matches!(self, Metric::Us)
+    }
+
+    /// Whether this build has the metric (the baselines come from the core).
+    pub fn available(self) -> bool {
+        match self {
+            Metric::Emd | Metric::Ed => true,
+            Metric::Dtw | Metric::Us => baselines::AVAILABLE,
+        }
+    }
+}
+
+impl fmt::Display for Metric {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The root's horizontal velocity as an extra linear pseudo-joint (DESIGN.md, "The root").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RootVelocity {
+    /// Multiplies the velocity (data units per second) before it becomes the joint's samples.
+    pub scale: f32,
+    /// The pseudo-joint's weight `W_j`.
+    pub weight: f32,
+}
+
+/// How clips are turned into comparable items: the paper's protocol by default.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Protocol {
+    /// Frames every clip is resampled to for EMD, DTW and ED (paper: 128).
+    pub frames: usize,
+    /// The Sakoe-Chiba band as a fraction of the length (DESIGN.md: 10%).
+    pub band: f32,
+    /// Uniform Scaling: the query's first N frames (paper: 128).
+    pub us_query: usize,
+    /// Uniform Scaling: the largest stretch factor (DESIGN.md: 1.2).
+    pub us_max_stretch: f32,
+    /// Douglas-Peucker tolerance, in the data's units (paper: 10 degrees).
+    pub epsilon: f32,
+    /// The ground distance's time scale (paper eq. 3: 128).
+    pub lambda: f32,
+    /// Unwrap angle channels within each clip first (DESIGN.md, "Angles").
+    pub unwrap: bool,
+    /// Add the root's heading-frame horizontal velocity as a pseudo-joint.
+    pub root_velocity: Option<RootVelocity>,
+}
+
+impl Default for Protocol {
+    fn default() -> Self {
+        Protocol {
+            frames: 128,
+            band: 0.1,
+            us_query: 128,
+            us_max_stretch: 1.2,
+            epsilon: morphmatch_core::simplify::DEFAULT_EPSILON,
+            lambda: morphmatch_core::emd::DEFAULT_LAMBDA,
+            unwrap: true,
+            root_velocity: None,
+        }
+    }
+}
+
+/// A clip made ready for one metric.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Prepared {
+    /// Per joint Douglas-Peucker features (EMD).
+    Features(MotionFeatures),
+    /// Frame-major samples: frame `f`, joint `j` at `f * joints + j` (DTW, US, ED).
+    Frames {
+        /// The samples.
+        data: Vec<Sample>,
+        /// Frames.
+        frames: usize,
+    },
+}
+
+impl Prepared {
+    /// Frames of a frame-major item (0 for features).
+    pub fn frame_count(&self) -> usize {
+        match self {
+            Prepared::Features(_) => 0,
+            Prepared::Frames { frames, .. } => *frames,
+        }
+    }
+}
+
+/// The outcome of a bounded comparison.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome {
+    /// The distance, computed in full.
+    Exact(f32),
+    /// The distance is proven above the bound; the full computation was skipped or abandoned.
+    Pruned,
+}
+
+impl Outcome {
+    /// The exact distance, if computed.
+    pub fn exact(self) -> Option<f32> {
+        match self {
+            Outcome::Exact(d) => Some(d),
+            Outcome::Pruned => None,
+        }
+    }
+}
+
+/// One metric over clips of one skeleton: the protocol, the joints' kinds and weights.
+#[derive(Debug, Clone)]
+pub struct Space {
+    /// The metric.
+    pub metric: Metric,
+    /// How clips are prepared.
+    pub protocol: Protocol,
+    /// Per joint (pseudo-joints included), its weight `W_j`.
+    pub weights: Vec<f32>,
+    /// Per joint, its kind.
+    pub kinds: Vec<JointKind>,
+}
+
+impl Space {
+    /// A space for clips shaped like `like` (its joints), with per-joint `weights` (one per joint
+    /// of `like`; a root-velocity pseudo-joint's weight is appended here).
+    ///
+    /// # Errors
+    /// An unavailable metric, or weights that do not match the joints.
+    pub fn new(
+        metric: Metric,
+        protocol: Protocol,
+        like: &Clip,
+        weights: Vec<f32>,
+    ) -> Result<Space, Error> {
+        if !metric.available() {
+            return Err(Error::new(format!(
+                "metric {metric} is not available in this build (it needs the core's baselines)"
+            )));
+        }
+        if weights.len() != like.joint_count() {
+            return Err(Error::new(format!(
+                "{} weights for {} joints",
+                weights.len(),
+                like.joint_count()
+            )));
+        }
+        let mut weights = weights;
+        let mut kinds = like.kinds().to_vec();
+        if let Some(rv) = protocol.root_velocity {
+            weights.push(rv.weight);
+            kinds.push(JointKind::Linear);
+        }
+        Ok(Space {
+            metric,
+            protocol,
+            weights,
+            kinds,
+        })
+    }
+
+    /// Joints per frame, pseudo-joints included.
+    pub fn joints(&self) -> usize {
+        self.kinds.len()
+    }
+
+    /// Turn a clip into this metric's item, per the protocol.
+    ///
+    /// # Errors
+    /// A clip whose joints differ from the space's, a failed resampling or simplification, or a
+    /// clip too short for Uniform Scaling's query; the clip's source is the context.
+    pub fn prepare(&self, clip: &Clip) -> Result<Prepared, Error> {
+        let ctx = || clip.source.clone();
+        let extra = usize::from(self.protocol.root_velocity.is_some());
+        if clip.joint_count() + extra != self.joints() || {
+            let k = clip.kinds();
+            k != &self.kinds[..k.len().min(self.kinds.len())]
+        } {
+            return Err(Error::new(format!(
+                "{} joints where the database has {}: every clip must have the same skeleton",
+                clip.joint_count(),
+                self.joints() - extra
+            ))
+            .context(ctx()));
+        }
+        let mut c = clip.clone();
+        if self.protocol.unwrap {
+            c.unwrap_angles();
+        }
+        if self.metric != Metric::Us {
+            c = c
+                .resample(self.protocol.frames)
+                .map_err(|e| Error::new(e).context(ctx()))?;
+        }
+        let velocity = match self.protocol.root_velocity {
+            Some(rv) => Some(root_velocity(&c, rv.scale).map_err(|e| e.context(ctx()))?),
+            None => None,
+        };
+        match self.metric {
+            Metric::Emd => {
+                let mut f = MotionFeatures::of(&c, self.protocol.epsilon, self.protocol.lambda)
+                    .map_err(|e| Error::new(e).context(ctx()))?;
+                if let Some(v) = velocity {
+                    let vc = Clip::new(
+                        vec!["root.velocity".into()],
+                        vec![JointKind::Linear],
+                        vec![v],
+                        c.fps(),
+                    )
+                    .map_err(|e| Error::new(e).context(ctx()))?;
+                    let vf = MotionFeatures::of(&vc, self.protocol.epsilon, self.protocol.lambda)
+                        .map_err(|e| Error::new(e).context(ctx()))?;
+                    f.extend(vf);
+                }
+                Ok(Prepared::Features(f))
+            }
+            Metric::Dtw | Metric::Us | Metric::Ed => {
+                let frames = c.frame_count();
+                if self.metric == Metric::Us && frames < self.protocol.us_query {
+                    return Err(Error::new(format!(
+                        "{frames} frames, fewer than Uniform Scaling's query of {}",
+                        self.protocol.us_query
+                    ))
+                    .context(ctx()));
+                }
+                let j = self.joints();
+                let mut data = Vec::with_capacity(frames * j);
+                for f in 0..frames {
+                    for k in 0..c.joint_count() {
+                        data.push(c.series(k)[f]);
+                    }
+                    if let Some(v) = &velocity {
+                        data.push(v[f]);
+                    }
+                }
+                Ok(Prepared::Frames { data, frames })
+            }
+        }
+    }
+}
+
+/// The root's horizontal velocity in the body's heading frame, one sample a frame: x lateral,
+/// z forward, y 0, in data units per second times `scale` (DESIGN.md, "The root").
+///
+/// The heading is the yaw of the root rotation's forward axis (+z of the root's frame) projected
+/// on the ground plane: the rotation is built from the root's three Euler channels in the
+/// order the file gives them (BVH and ASF: intrinsic, e.g. `Zrotation Yrotation Xrotation` is
+/// `Rz · Ry · Rx`). Y is up, as in CMU's BVH and ASF files. Velocity is a central difference of
+/// the root translation (one-sided at the ends).
+///
+/// # Errors
+/// A clip without a root translation, or whose first joint is not three rotation channels.
+pub fn root_velocity(clip: &Clip, scale: f32) -> Result<Vec<Sample>, Error> {
+    let t = clip
+        .root_translation()
+        .ok_or_else(|| Error::new("no root translation for the root-velocity pseudo-joint"))?;
+    if clip.kinds().first() != Some(&JointKind::Angle) {
+        return Err(Error::new(
+            "the root-velocity pseudo-joint needs the first joint to be the root's rotation",
+        ));
+    }
+    let order: Vec<u8> = clip.channels()[0]
+        .split_whitespace()
+        .filter_map(|c| {
+            let c = c.to_ascii_lowercase();
+            match c.trim_start_matches('r').chars().next() {
+                Some('x') => Some(0),
+                Some('y') => Some(1),
+                Some('z') => Some(2),
+                _ => None,
+            }
+        })
+        .collect();
+    if order.len() != 3 {
+        return Err(Error::new(format!(
+            "cannot tell the root's Euler order from its channels {:?}",
+            clip.channels()[0]
+        )));
+    }
+    let n = t.len();
+    let fps = clip.fps() as f32;
+    let rot = clip.series(0);
+    let mut out = Vec::with_capacity(n);
+    for (f, &r) in rot.iter().enumerate().take(n) {
+        let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
+        let dt = (b - a) as f32 / fps;
+        let (vx, vz) = if dt > 0.0 {
+            ((t[b][0] - t[a][0]) / dt, (t[b][2] - t[a][2]) / dt)
+        } else {
+            (0.0, 0.0)
+        };
+        let h = heading(r, &order);
+        let (s, c) = h.sin_cos();
+        // Rotate the world velocity by -heading about y: forward becomes +z.
+        let lateral = c * vx - s * vz;
+        let forward = s * vx + c * vz;
+        out.push([lateral * scale, 0.0, forward * scale]);
+    }
+    Ok(out)
+}
+
+/// The yaw (radians, about +y) of the root's forward axis; `order[i]` is the axis (0 x, 1 y,
+/// 2 z) of the rotation whose angle is channel `i` of `r` (degrees), applied intrinsically.
+fn heading(r: Sample, order: &[u8]) -> f32 {
+    let mut m = [[1.0f32, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    for (i, &axis) in order.iter().enumerate() {
+        let (s, c) = r[i].to_radians().sin_cos();
+        let e = match axis {
+            0 => [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]],
+            1 => [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]],
+            _ => [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+        };
+        let mut p = [[0.0f32; 3]; 3];
+        for (row, pr) in p.iter_mut().enumerate() {
+            for (col, v) in pr.iter_mut().enumerate() {
+                *v = (0..3).map(|k| m[row][k] * e[k][col]).sum();
+            }
+        }
+        m = p;
+    }
+    // The forward axis in the world: the rotation's third column.
+    let (fx, fz) = (m[0][2], m[2][2]);
+    if fx == 0.0 && fz == 0.0 {
+        0.0
+    } else {
+        fx.atan2(fz)
+    }
+}
+
+/// The frame distance `sum_j W_j |a_j - b_j|` (module docs), angles modulo 360.
+#[inline]
+pub fn frame_distance(a: &[Sample], b: &[Sample], weights: &[f32], kinds: &[JointKind]) -> f32 {
+    let mut s = 0.0f32;
+    for j in 0..a.len() {
+        let k = kinds[j];
+        let (p, q) = (a[j], b[j]);
+        let (dx, dy, dz) = (k.diff(p[0], q[0]), k.diff(p[1], q[1]), k.diff(p[2], q[2]));
+        s += weights[j] * (dx * dx + dy * dy + dz * dz).sqrt();
+    }
+    s
+}
+
+/// Reusable state of comparisons: the EMD solvers and the baselines' row buffers. One a thread.
+#[derive(Debug, Default)]
+pub struct Matcher {
+    comparer: Comparer,
+    scratch: baselines::Scratch,
+}
+
+impl Matcher {
+    /// A matcher.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The distance from query `q` to candidate `c` under `space`, or [`Outcome::Pruned`] when
+    /// it is proven above `bound` (EMD: the core's centroid bounds and early abandoning; DTW:
+    /// LB_Keogh then abandoning; US: its lower bound; ED: abandoning). With `bound` infinite the
+    /// result is always exact. An exact result under the bound is the same value as without it.
+    ///
+    /// # Errors
+    /// Items of another metric or shape, or the core's error.
+    pub fn distance(
+        &mut self,
+        space: &Space,
+        q: &Prepared,
+        c: &Prepared,
+        bound: f32,
+    ) -> Result<Outcome, Error> {
+        self.distance_in(space, q, c, bound, None)
+    }
+
+    /// As [`Matcher::distance`], with the query's envelope built once for a whole scan
+    /// ([`QueryBounds`]): DTW then bounds each candidate against it instead of building the
+    /// candidate's envelope (DTW is symmetric, so either side's envelope bounds it).
+    ///
+    /// # Errors
+    /// As [`Matcher::distance`].
+    pub fn distance_in(
+        &mut self,
+        space: &Space,
+        q: &Prepared,
+        c: &Prepared,
+        bound: f32,
+        query_envelope: Option<&QueryEnvelope>,
+    ) -> Result<Outcome, Error> {
+        match (space.metric, q, c) {
+            (Metric::Emd, Prepared::Features(a), Prepared::Features(b)) => {
+                match self.comparer.distance(a, b, &space.weights, bound)? {
+                    Distance::Exact(d) => Ok(Outcome::Exact(d)),
+                    Distance::Abandoned { .. } => Ok(Outcome::Pruned),
+                }
+            }
+            (
+                Metric::Ed,
+                Prepared::Frames {
+                    data: a, frames: n, ..
+                },
+                Prepared::Frames {
+                    data: b, frames: m, ..
+                },
+            ) => {
+                if n != m {
+                    return Err(Error::new(format!(
+                        "the Euclidean distance needs equal lengths, not {n} and {m} frames"
+                    )));
+                }
+                Ok(euclidean(a, b, space, bound))
+            }
+            (Metric::Dtw, Prepared::Frames { .. }, Prepared::Frames { .. }) => {
+                baselines::dtw(space, q, c, bound, query_envelope, &mut self.scratch)
+            }
+            (Metric::Us, Prepared::Frames { .. }, Prepared::Frames { .. }) => {
+                baselines::us(space, q, c, bound, &mut self.scratch)
+            }
+            _ => Err(Error::new(format!(
+                "items not prepared for metric {}",
+                space.metric
+            ))),
+        }
+    }
+
+    /// The exact distance (no bound).
+    ///
+    /// # Errors
+    /// As [`Matcher::distance`].
+    pub fn exact(&mut self, space: &Space, q: &Prepared, c: &Prepared) -> Result<f32, Error> {
+        match self.distance(space, q, c, f32::INFINITY)? {
+            Outcome::Exact(d) => Ok(d),
+            Outcome::Pruned => Err(Error::new("a comparison without a bound was pruned")),
+        }
+    }
+}
+
+/// Storage for a query's DTW envelope, kept for one scan of a database.
+#[derive(Debug, Default)]
+pub struct QueryBounds {
+    upper: Vec<Sample>,
+    lower: Vec<Sample>,
+    deque: Vec<usize>,
+}
+
+/// A query's LB_Keogh envelope for candidates of its own length (DTW only).
+#[derive(Debug, Clone, Copy)]
+pub struct QueryEnvelope<'a>(morphmatch_core::dtw::Envelope<'a>);
+
+impl QueryBounds {
+    /// Storage for one query's envelope.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The query's envelope under `space`, when the metric is DTW (`None` otherwise).
+    ///
+    /// # Errors
+    /// The core's error for a malformed item.
+    pub fn envelope<'a>(
+        &'a mut self,
+        space: &Space,
+        q: &Prepared,
+    ) -> Result<Option<QueryEnvelope<'a>>, Error> {
+        use morphmatch_core::dtw::{band_radius, Envelope, FrameMetric};
+        let (Metric::Dtw, Prepared::Frames { data, frames }) = (space.metric, q) else {
+            return Ok(None);
+        };
+        let metric = FrameMetric::new(&space.weights, &space.kinds);
+        let radius = band_radius(*frames, space.protocol.band);
+        let len = frames * space.joints();
+        self.upper.resize(len, [0.0; 3]);
+        self.lower.resize(len, [0.0; 3]);
+        self.deque
+            .resize(Envelope::deque_len(*frames, *frames, radius), 0);
+        let env = Envelope::build(
+            data,
+            &metric,
+            radius,
+            *frames,
+            &mut self.upper,
+            &mut self.lower,
+            &mut self.deque,
+        )
+        .map_err(Error::new)?;
+        Ok(Some(QueryEnvelope(env)))
+    }
+}
+
+/// ED (module docs), abandoned once the running sum of squares passes `bound^2`.
+fn euclidean(a: &[Sample], b: &[Sample], space: &Space, bound: f32) -> Outcome {
+    let j = space.joints();
+    let limit = if bound.is_finite() {
+        bound * bound * (1.0 + 1e-6)
+    } else {
+        f32::INFINITY
+    };
+    let mut s = 0.0f32;
+    for (fa, fb) in a.chunks_exact(j).zip(b.chunks_exact(j)) {
+        let d = frame_distance(fa, fb, &space.weights, &space.kinds);
+        s += d * d;
+        if s > limit {
+            return Outcome::Pruned;
+        }
+    }
+    Outcome::Exact(s.sqrt())
+}
+
+/// DTW and Uniform Scaling: the core's baselines, adapted to [`Prepared`] items.
+mod baselines {
+    use morphmatch_core::dtw::{band_radius, dtw as core_dtw, lb_keogh, Envelope, FrameMetric};
+    use morphmatch_core::scaling::{self, uniform_scaling, us_lower_bound};
+    use morphmatch_core::Sample;
+
+    use super::{Outcome, Prepared, QueryEnvelope, Space};
+    use crate::error::Error;
+
+    /// Whether the core's `dtw` and `scaling` modules are wired in.
+    pub const AVAILABLE: bool = true;
+
+    /// Buffers reused across comparisons: DTW's two rows, an envelope and its deque.
+    #[derive(Debug, Default)]
+    pub struct Scratch {
+        rows: Vec<f32>,
+        upper: Vec<Sample>,
+        lower: Vec<Sample>,
+        deque: Vec<usize>,
+    }
+
+    fn frames(p: &Prepared) -> (&[Sample], usize) {
+        match p {
+            Prepared::Frames { data, frames } => (data, *frames),
+            Prepared::Features(_) => (&[], 0),
+        }
+    }
+
+    /// Banded DTW; under a finite bound, LB_Keogh (the candidate's envelope for the query's
+    /// length) first, then the core's row-wise abandoning.
+    pub fn dtw(
+        space: &Space,
+        q: &Prepared,
+        c: &Prepared,
+        bound: f32,
+        qenv: Option<&QueryEnvelope>,
+        s: &mut Scratch,
+    ) -> Result<Outcome, Error> {
+        let metric = FrameMetric::new(&space.weights, &space.kinds);
+        let ((a, n), (b, m)) = (frames(q), frames(c));
+        let radius = band_radius(n.max(m), space.protocol.band);
+        let same = qenv.filter(|e| e.0.frames() == m && n == m);
+        if let (true, Some(e)) = (bound.is_finite(), same) {
+            if lb_keogh(b, &e.0, &metric).map_err(Error::new)? > bound {
+                return Ok(Outcome::Pruned);
+            }
+        } else if bound.is_finite() {
+            let len = n * space.joints();
+            s.upper.resize(len, [0.0; 3]);
+            s.lower.resize(len, [0.0; 3]);
+            s.deque.resize(Envelope::deque_len(m, n, radius), 0);
+            let env = Envelope::build(
+                b,
+                &metric,
+                radius,
+                n,
+                &mut s.upper,
+                &mut s.lower,
+                &mut s.deque,
+            )
+            .map_err(Error::new)?;
+            if lb_keogh(a, &env, &metric).map_err(Error::new)? > bound {
+                return Ok(Outcome::Pruned);
+            }
+        }
+        s.rows.resize(2 * (m + 1), 0.0);
+        Ok(
+            match core_dtw(a, b, &metric, radius, bound, &mut s.rows).map_err(Error::new)? {
+                Some(d) => Outcome::Exact(d),
+                None => Outcome::Pruned,
+            },
+        )
+    }
+
+    /// Uniform Scaling of the query's first `us_query` frames; under a finite bound, the
+    /// candidate's envelope bound first, then the core's abandoning.
+    pub fn us(
+        space: &Space,
+        q: &Prepared,
+        c: &Prepared,
+        bound: f32,
+        s: &mut Scratch,
+    ) -> Result<Outcome, Error> {
+        let metric = FrameMetric::new(&space.weights, &space.kinds);
+        let ((a, _), (b, m)) = (frames(q), frames(c));
+        let (n, scale) = (space.protocol.us_query, space.protocol.us_max_stretch);
+        if bound.is_finite() {
+            let len = n * space.joints();
+            s.upper.resize(len, [0.0; 3]);
+            s.lower.resize(len, [0.0; 3]);
+            s.deque.resize(scaling::deque_len(n, scale, m).max(1), 0);
+            let env = scaling::envelope(
+                b,
+                &metric,
+                n,
+                scale,
+                &mut s.upper,
+                &mut s.lower,
+                &mut s.deque,
+            )
+            .map_err(Error::new)?;
+            if us_lower_bound(a, &env, &metric).map_err(Error::new)? > bound {
+                return Ok(Outcome::Pruned);
+            }
+        }
+        Ok(
+            match uniform_scaling(a, b, &metric, n, scale, bound).map_err(Error::new)? {
+                Some(d) => Outcome::Exact(d),
+                None => Outcome::Pruned,
+            },
+        )
+    }
+}
+
+/// Prepare every clip under `space`.
+///
+/// # Errors
+/// The first clip that fails, named.
+pub fn prepare_all<'a>(
+    space: &Space,
+    clips: impl IntoIterator<Item = &'a Clip>,
+) -> Result<Vec<Prepared>, Error> {
+    clips.into_iter().map(|c| space.prepare(c)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(vals: &[f32]) -> Clip {
+        Clip::new(
+            vec!["a".into()],
+            vec![JointKind::Linear],
+            vec![vals.iter().map(|&v| [v, 0.0, 0.0]).collect()],
+            10.0,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn euclidean_matches_the_plain_formula_and_abandons() {
+        let p = Protocol {
+            frames: 4,
+            ..Protocol::default()
+        };
+        let (a, b) = (line(&[0.0, 1.0, 2.0, 3.0]), line(&[1.0, 1.0, 0.0, 3.0]));
+        let s = Space::new(Metric::Ed, p, &a, vec![1.0]).unwrap();
+        let (qa, qb) = (s.prepare(&a).unwrap(), s.prepare(&b).unwrap());
+        let mut m = Matcher::new();
+        let d = m.exact(&s, &qa, &qb).unwrap();
+        assert!((d - 5f32.sqrt()).abs() < 1e-6);
+        assert_eq!(m.distance(&s, &qa, &qb, 2.0).unwrap(), Outcome::Pruned);
+        assert_eq!(m.distance(&s, &qa, &qb, 2.5).unwrap(), Outcome::Exact(d));
+    }
+
+    #[test]
+    fn heading_of_a_yaw_rotation() {
+        // Yaw only (Y is the middle channel of ZYX): the forward axis turns by that angle.
+        let h = heading([0.0, 90.0, 0.0], &[2, 1, 0]);
+        assert!((h - std::f32::consts::FRAC_PI_2).abs() < 1e-5, "{h}");
+        assert!(heading([0.0, 0.0, 0.0], &[2, 1, 0]).abs() < 1e-6);
+    }
+}

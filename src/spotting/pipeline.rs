@@ -237,7 +237,8 @@ pub struct Summary {
     pub reconnects: u64,
     /// Frames the matcher rejected (non-finite samples, time going back).
     pub rejected: u64,
-    /// Median time from a frame read to its matcher result.
+    /// Median time from a frame read to its matcher result (within a bucket of
+    /// [`LatencyHistogram`], about 2.3%).
     pub latency_p50: Duration,
     /// 99th percentile of the same.
     pub latency_p99: Duration,
@@ -486,7 +487,7 @@ where
                 .name("morphmatch-matcher".into())
                 .stack_size(16 << 20)
                 .spawn_scoped(s, move || {
-                    let mut lat: Vec<Duration> = Vec::new();
+                    let mut lat = LatencyHistogram::new();
                     let mut rejected = 0u64;
                     let mut matched = 0u64;
                     let mut last = 0u64;
@@ -500,7 +501,7 @@ where
                         };
                         last = msg.frame;
                         let r = matcher.feed(msg.time, &msg.joints);
-                        lat.push(msg.read_at.elapsed());
+                        lat.record(msg.read_at.elapsed());
                         match r {
                             Ok(found) => {
                                 matched += 1;
@@ -567,7 +568,7 @@ where
         if let Some(e) = cb_err {
             return Err(WatchError::Callback(e));
         }
-        let (mut lat, rejected, matched) = m.map_err(pe)?;
+        let (lat, rejected, matched) = m.map_err(pe)?;
         // At the end of the source the reader has ended (or is ending): its error matters. After
         // a stop, a live reader may still wait for a line; it is not joined.
         if !stopped || reader.is_finished() {
@@ -576,14 +577,6 @@ where
                 .unwrap_or_else(|_| Err(Error::new("the reader thread panicked")))
                 .map_err(pe)?;
         }
-        lat.sort_unstable();
-        let pct = |p: f64| {
-            if lat.is_empty() {
-                Duration::ZERO
-            } else {
-                lat[((lat.len() - 1) as f64 * p).round() as usize]
-            }
-        };
         let serial = &counters.serial;
         Ok(Summary {
             frames: counters.frames.load(Ordering::Relaxed),
@@ -594,8 +587,8 @@ where
                 + serial.bad_lines.load(Ordering::Relaxed),
             reconnects: serial.reconnects.load(Ordering::Relaxed),
             rejected: rejected + counters.rejected.load(Ordering::Relaxed),
-            latency_p50: pct(0.5),
-            latency_p99: pct(0.99),
+            latency_p50: lat.percentile(0.5),
+            latency_p99: lat.percentile(0.99),
         })
     }
 }
@@ -971,9 +964,164 @@ impl Reader {
     }
 }
 
+/// Buckets a decade of [`LatencyHistogram`]: each spans a factor 10^(1/50), about 4.7%.
+const BUCKETS_PER_DECADE: usize = 50;
+/// Decades from [`LatencyHistogram::LOW`] to [`LatencyHistogram::HIGH`].
+const DECADES: usize = 7;
+/// Buckets between the low and the high end.
+const BUCKETS: usize = BUCKETS_PER_DECADE * DECADES;
+
+/// Per-frame latencies in fixed memory: counts in log-spaced buckets from 1 µs to 10 s (one
+/// below, one above), with the exact least and greatest value seen, so that a stream of any
+/// length costs the same few kilobytes.
+///
+/// A percentile is the nearest-rank sample (`round((n - 1) p)`, from 0) located to its bucket,
+/// reported at the bucket's geometric middle and kept within the least and greatest value: it
+/// is within half a bucket (about 2.3%) of the exact sample inside the range, and exact for one
+/// sample.
+#[derive(Debug, Clone)]
+pub struct LatencyHistogram {
+    counts: [u64; BUCKETS + 2],
+    n: u64,
+    min: Duration,
+    max: Duration,
+}
+
+impl Default for LatencyHistogram {
+    fn default() -> Self {
+        LatencyHistogram::new()
+    }
+}
+
+impl LatencyHistogram {
+    /// The low end of the log-spaced buckets (shorter latencies share one bucket).
+    pub const LOW: Duration = Duration::from_micros(1);
+    /// The high end (longer latencies share one bucket).
+    pub const HIGH: Duration = Duration::from_secs(10);
+
+    /// An empty histogram.
+    pub fn new() -> Self {
+        LatencyHistogram {
+            counts: [0; BUCKETS + 2],
+            n: 0,
+            min: Duration::MAX,
+            max: Duration::ZERO,
+        }
+    }
+
+    /// The bucket of `d`: 0 below [`Self::LOW`], `BUCKETS + 1` at or above [`Self::HIGH`].
+    fn bucket(d: Duration) -> usize {
+        if d < Self::LOW {
+            return 0;
+        }
+        if d >= Self::HIGH {
+            return BUCKETS + 1;
+        }
+        let decades = (d.as_secs_f64() / Self::LOW.as_secs_f64()).log10();
+        1 + ((decades * BUCKETS_PER_DECADE as f64) as usize).min(BUCKETS - 1)
+    }
+
+    /// The geometric middle of bucket `b` (1 to `BUCKETS`).
+    fn middle(b: usize) -> Duration {
+        let exp = (b as f64 - 0.5) / BUCKETS_PER_DECADE as f64;
+        Duration::from_secs_f64(Self::LOW.as_secs_f64() * 10f64.powf(exp))
+    }
+
+    /// Count one latency.
+    pub fn record(&mut self, d: Duration) {
+        self.counts[Self::bucket(d)] += 1;
+        self.n += 1;
+        self.min = self.min.min(d);
+        self.max = self.max.max(d);
+    }
+
+    /// Latencies counted.
+    pub fn len(&self) -> u64 {
+        self.n
+    }
+
+    /// Whether none is counted.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// The `p` quantile (`p` in [0, 1]), zero when empty.
+    pub fn percentile(&self, p: f64) -> Duration {
+        if self.n == 0 {
+            return Duration::ZERO;
+        }
+        let rank = ((self.n - 1) as f64 * p.clamp(0.0, 1.0)).round() as u64;
+        let mut seen = 0u64;
+        for (b, &c) in self.counts.iter().enumerate() {
+            seen += c;
+            if seen > rank {
+                let v = match b {
+                    0 => self.min,
+                    b if b == BUCKETS + 1 => self.max,
+                    b => Self::middle(b),
+                };
+                return v.clamp(self.min, self.max);
+            }
+        }
+        self.max
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn latency_histogram_percentiles_are_within_a_bucket() {
+        let mut h = LatencyHistogram::new();
+        assert_eq!(h.percentile(0.5), Duration::ZERO);
+        // 1 to 1000 µs: the nearest-rank p50 is 501 µs, p99 990 µs.
+        for us in 1..=1000u64 {
+            h.record(Duration::from_micros(us));
+        }
+        assert_eq!(h.len(), 1000);
+        for (p, exact) in [(0.5, 501.0), (0.99, 990.0), (0.0, 1.0), (1.0, 1000.0)] {
+            let got = h.percentile(p).as_secs_f64() * 1e6;
+            assert!(
+                (got - exact).abs() <= 0.024 * exact,
+                "p{p}: {got} µs against {exact}"
+            );
+        }
+        // Spread over decades: 10 µs ... 1 s.
+        let mut h = LatencyHistogram::new();
+        let mut all = Vec::new();
+        for k in 0..5000u32 {
+            let d = Duration::from_secs_f64(1e-5 * 10f64.powf(f64::from(k) / 1000.0));
+            h.record(d);
+            all.push(d);
+        }
+        all.sort_unstable();
+        for p in [0.5, 0.9, 0.99] {
+            let exact = all[((all.len() - 1) as f64 * p).round() as usize].as_secs_f64();
+            let got = h.percentile(p).as_secs_f64();
+            assert!(
+                (got / exact - 1.0).abs() <= 0.024,
+                "p{p}: {got} against {exact}"
+            );
+        }
+    }
+
+    #[test]
+    fn latency_histogram_ends_and_one_sample() {
+        let mut h = LatencyHistogram::new();
+        h.record(Duration::from_micros(123));
+        assert_eq!(h.percentile(0.5), Duration::from_micros(123));
+        assert_eq!(h.percentile(0.99), Duration::from_micros(123));
+        let mut h = LatencyHistogram::new();
+        h.record(Duration::from_nanos(200));
+        h.record(Duration::from_secs(30));
+        assert_eq!(h.percentile(0.0), Duration::from_nanos(200));
+        assert_eq!(h.percentile(1.0), Duration::from_secs(30));
+        assert_eq!(
+            std::mem::size_of::<LatencyHistogram>(),
+            (BUCKETS + 2) * 8 + 40
+        );
+    }
 
     fn run(r: &mut Resampler, frames: &[(Option<f64>, f32)]) -> Vec<(f64, f32)> {
         let mut out = Vec::new();

@@ -4,7 +4,7 @@
 //! [`MatcherArgs`] (how to spot: `spot`, `eval-spot`, `watch`, `embed`, and `templates build`'s
 //! calibration), [`ProtocolArgs`] (how clips are prepared and compared: `search`, `eval`,
 //! `classify`). The spotting flags become the spotting layer's
-//! [`MatchSettings`](crate::spotting::setup::MatchSettings).
+//! [`crate::spotting::setup::MatchSettings`].
 //!
 //! Values: [`ranged`] parses a number and checks it against an [`Interval`], one parser for
 //! every ranged flag; its message names the interval (`"2" is not a fraction in (0, 1]`).
@@ -328,10 +328,8 @@ pub struct MatcherArgs {
     /// Refined incremental features: simplify the stream at F times the pack's epsilon and
     /// each window again by Douglas-Peucker at epsilon (F in (0, 1]).
     ///
-    /// The smaller F, the nearer the events are to --batch's (README, "Incremental against
-    /// batch features": on the bundled clips 54% of the events differ without, 9% at 0.1), at
-    /// the price of more key points (too many is an error) and a Douglas-Peucker pass per
-    /// window and joint (about 4 times the cost at 0.1).
+    /// The smaller F, the nearer the events are to --batch's, at the price of more key points
+    /// (too many is an error) and a Douglas-Peucker pass per window and joint.
     #[arg(long, value_name = "F", value_parser = ranged::<f32>("a fraction", Interval::open_closed(0.0, 1.0)), conflicts_with = "batch")]
     pub refine: Option<f32>,
 
@@ -340,8 +338,7 @@ pub struct MatcherArgs {
     ///
     /// Motion: the weighted sum over joints of the path length through the key points. A rest
     /// pose between gestures moves far less than a gesture's template, so it is skipped instead
-    /// of matching a small gesture by accident (README, "Spotting": MSRC-12 F1 0.372 without,
-    /// 0.396 with 2).
+    /// of matching a small gesture by accident.
     #[arg(long, value_name = "G", default_value_t = 2.0, value_parser = motion_gate)]
     pub motion_gate: f32,
 
@@ -350,7 +347,7 @@ pub struct MatcherArgs {
     /// A unit is an EMD cost-matrix cell (set-up or pricing), with a charge per key point for
     /// window features. An evaluation the budget stops carries on at the next frames, down to
     /// one EMD's pivots, so no frame costs much more than N units: for a real-time part (the
-    /// Cortex-M4F example runs with 1,800 and hop 4, about 40 instructions a unit there). Hop
+    /// Cortex-M4F example runs with 1,800 and hop 4). Hop
     /// boundaries that arrive meanwhile are queued and evaluated later on the same windows, so
     /// the events are an unlimited matcher's, decided up to 4 hops later; when the stream's
     /// work stays above the budget, evaluations are dropped (counted on stderr).
@@ -424,7 +421,7 @@ pub struct ProtocolArgs {
 
     /// Default weights when no file is given.
     ///
-    /// `uniform` is the default by measurement (see DESIGN.md); `perceptual` uses the detected
+    /// `uniform` is the default by measurement (docs/design.md); `perceptual` uses the detected
     /// skeleton's table.
     #[arg(long, value_name = "WEIGHTING", value_enum)]
     pub weighting: Option<Weighting>,
@@ -432,7 +429,7 @@ pub struct ProtocolArgs {
     /// Add the root's horizontal velocity in the body's heading frame as a pseudo-joint, scaled.
     ///
     /// SCALE multiplies the velocity (data units per second; CMU BVH: inches-like units) to make
-    /// it comparable with the joints' degrees. Off by default: its value is being measured.
+    /// it comparable with the joints' degrees. Off by default.
     #[arg(long, value_name = "SCALE", value_parser = ranged::<f32>("a number", Interval::NON_NEGATIVE))]
     pub root_velocity: Option<f32>,
 

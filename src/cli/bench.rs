@@ -1,13 +1,13 @@
 //! Benchmark commands that print figures (`morphmatch bench ...`).
 //!
-//! `bench emd` times the core's exact EMD on random problems of the kind the peers were measured
-//! on (issue 2): per side n points with all four coordinates uniform in [0, 100), lambda 1, masses
+//! `bench emd` times the core's exact EMD on random problems of the kind published peers are measured
+//! on: per side n points with all four coordinates uniform in [0, 100), lambda 1, masses
 //! uniform in (0, 1] normalised to sum 1; the median time per call over many problems. A second
 //! column times problems shaped like motion features: per side n key points of a random walk in
 //! three angles (steps of up to 20 degrees), `t` evenly spaced over [0, 1], masses by the
 //! feature rule (half of each neighbouring segment), the paper's lambda 128, angle channels.
 //!
-//! `bench dtw` times the core's banded DTW the way the issue's peers were measured (issue 4): two
+//! `bench dtw` times the core's banded DTW the way published peers are measured: two
 //! random series of `len` frames, one linear joint of `channels` channels (the rest padded with
 //! 0) uniform in [0, 100), weight 1, Sakoe-Chiba radius `radius`, no abandoning bound; the median
 //! over pairs of the best of three timed repetitions.
@@ -138,7 +138,7 @@ pub fn run(cmd: BenchCommand) -> Result<u8, Error> {
     }
 }
 
-/// A random feature set of `n` points as in the issue: coordinates uniform in [0, 100), masses
+/// A random feature set of `n` points as `bench emd` times them: coordinates uniform in [0, 100), masses
 /// uniform in (0, 1] normalised.
 pub fn random_features(rng: &mut fastrand::Rng, n: usize) -> Vec<Feature> {
     let mut v: Vec<Feature> = (0..n)

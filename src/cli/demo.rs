@@ -3,8 +3,7 @@
 //! replayed in real time (`--fast`: as fast as possible), each event printed as it fires, then
 //! the summary and the score against the recording's truth ([`crate::spotting::score`]).
 //!
-//! The data is in `data/demo` (README, "Watching a live stream"; `data/demo/make.sh` rebuilds
-//! it): `recording.csv` (34 s of CMU motion capture: walks, runs, jumps and swordplay, one
+//! The data is in `data/demo` (`data/demo/make.sh` rebuilds it): `recording.csv` (34 s of CMU motion capture: walks, runs, jumps and swordplay, one
 //! segment after the other), `truth.csv` (a point at the end of every 1.25 s chunk of a segment),
 //! and `demo.mmpk`, built by `morphmatch templates build --truth train-truth.csv train.csv` with
 //! the builder's defaults from other segments of the same CMU subjects (`train.csv`).

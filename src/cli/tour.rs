@@ -1,6 +1,6 @@
-//! The default job, run by `morphmatch` with no arguments: a short tour of the bundled clips.
+//! `morphmatch tour`: a short tour of the bundled clips.
 //!
-//! Until spotting exists, it reads the bundled CMU clips (`data/cmu-demo`), resamples each to the
+//! It reads the bundled CMU clips (`data/cmu-demo`), resamples each to the
 //! paper's 128 frames, prints its Douglas-Peucker key points, then the EMD motion distance
 //! (paper eq. 1, epsilon 10, lambda 128, default weights) between every pair and each clip's
 //! nearest neighbour. Every figure is computed here, from the files.

@@ -3,11 +3,11 @@
 //! Douglas-Peucker ([`morphmatch_core::simplify::simplify`]).
 //!
 //! Translation channels (the root's position, above all) are kept apart from the joints as
-//! [`Track`]s: by DESIGN.md, "The root", the root's translation is not a joint, but how it moves
+//! [`Track`]s: by docs/design.md, "The root", the root's translation is not a joint, but how it moves
 //! matters, so it stays available ([`Clip::root_translation`]) for a pseudo-joint built later;
 //! [`Clip::translations_to_joints`] turns the tracks into linear joints on request.
 //!
-//! Operations: angle unwrapping ([`Clip::unwrap_angles`], DESIGN.md "Angles"), positions relative
+//! Operations: angle unwrapping ([`Clip::unwrap_angles`], docs/design.md "Angles"), positions relative
 //! to a chosen joint ([`Clip::relative_to`], for Kinect data), a frame range ([`Clip::range`]),
 //! resampling to N frames or to a frame rate ([`Clip::resample`], [`Clip::resample_fps`]: linear,
 //! and for angle joints along the shorter arc), and per-joint features ([`Clip::features`]).
@@ -254,7 +254,7 @@ impl Clip {
     }
 
     /// Unwrap every angle joint's channels so that a crossing of +-180 degrees is not a
-    /// 360-degree jump (DESIGN.md, "Angles"). Linear joints are untouched.
+    /// 360-degree jump (docs/design.md, "Angles"). Linear joints are untouched.
     pub fn unwrap_angles(&mut self) {
         for (s, k) in self.series.iter_mut().zip(&self.kinds) {
             if *k == JointKind::Angle {
@@ -417,7 +417,7 @@ impl Clip {
     }
 
     /// Per joint, the Douglas-Peucker key points as features `<x, y, z, t, m>` with tolerance
-    /// `epsilon` (the core's [`simplify`]; capacity is the frame count, DESIGN.md "Capacity").
+    /// `epsilon` (the core's [`simplify`]; capacity is the frame count, docs/design.md "Capacity").
     ///
     /// # Errors
     /// [`ClipError::Simplify`] naming the joint (empty clip, non-finite sample, bad epsilon).

@@ -2,10 +2,10 @@
 //!
 //! Three perceptual tables, one per known skeleton (CMU BVH, CMU ASF, Kinect v1), each weight
 //! explained in one line, and a weights file that overrides them ([`read_weights_file`]). Which
-//! one is used by default is the single switch [`DEFAULT_WEIGHTING`]: DESIGN.md records that in a
+//! one is used by default is the single switch [`DEFAULT_WEIGHTING`]: docs/design.md records that in a
 //! reference prototype a simple perceptual table (fingers 0.1, toes 0.2, wrists 0.3, the rest 1)
-//! lost mAP against uniform weights on both benchmarks, so the default stays uniform until the
-//! shared benchmarks say otherwise; the tables are kept so that the measurement can be redone.
+//! lost mAP against uniform weights on both benchmarks, so the default is uniform; the tables are
+//! kept so that the measurement can be redone.
 
 use std::path::Path;
 
@@ -21,8 +21,8 @@ pub enum Weighting {
     Perceptual,
 }
 
-/// The default weighting: uniform, by the prototype's measurement (see the module doc). Change it
-/// here, and only here, once the shared benchmarks have decided.
+/// The default weighting: uniform, by measurement (see the module doc); the one place that
+/// chooses it.
 pub const DEFAULT_WEIGHTING: Weighting = Weighting::Uniform;
 
 /// A known skeleton.

@@ -3,7 +3,7 @@
 //!
 //! This module owns no matching logic: it holds the core's EMD solvers (boxed, reused across
 //! calls) and turns clips into the slices the core takes. The default solver holds 128 points per
-//! side (the paper's 128-frame clips can keep every frame as a key point, DESIGN.md "Capacity");
+//! side (the paper's 128-frame clips can keep every frame as a key point, docs/design.md "Capacity");
 //! a larger one is allocated on first need, up to [`MAX_KEY_POINTS`].
 
 use morphmatch_core::distance::{motion_distance_known, Distance};

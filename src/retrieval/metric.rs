@@ -13,7 +13,7 @@
 //!
 //! Between two frames, `d(a, b) = sum_j W_j · |a_j - b_j|`: the weighted sum over joints of the
 //! Euclidean distance in R^3 between the joints' samples, angle channels differenced modulo 360
-//! (DESIGN.md, "Angles"). ED between two series of the same length is
+//! (docs/design.md, "Angles"). ED between two series of the same length is
 //! `sqrt(sum_f d(a_f, b_f)^2)`; for one channel that is the UCR archive's Euclidean distance.
 //!
 //! ## The protocol ([`Protocol`], the paper's section 4)
@@ -75,7 +75,7 @@ impl fmt::Display for Metric {
     }
 }
 
-/// The root's horizontal velocity as an extra linear pseudo-joint (DESIGN.md, "The root").
+/// The root's horizontal velocity as an extra linear pseudo-joint (docs/design.md, "The root").
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RootVelocity {
     /// Multiplies the velocity (data units per second) before it becomes the joint's samples.
@@ -89,17 +89,17 @@ pub struct RootVelocity {
 pub struct Protocol {
     /// Frames every clip is resampled to for EMD, DTW and ED (paper: 128).
     pub frames: usize,
-    /// The Sakoe-Chiba band as a fraction of the length (DESIGN.md: 10%).
+    /// The Sakoe-Chiba band as a fraction of the length (docs/design.md: 10%).
     pub band: f32,
     /// Uniform Scaling: the query's first N frames (paper: 128).
     pub us_query: usize,
-    /// Uniform Scaling: the largest stretch factor (DESIGN.md: 1.2).
+    /// Uniform Scaling: the largest stretch factor (docs/design.md: 1.2).
     pub us_max_stretch: f32,
     /// Douglas-Peucker tolerance, in the data's units (paper: 10 degrees).
     pub epsilon: f32,
     /// The ground distance's time scale (paper eq. 3: 128).
     pub lambda: f32,
-    /// Unwrap angle channels within each clip first (DESIGN.md, "Angles").
+    /// Unwrap angle channels within each clip first (docs/design.md, "Angles").
     pub unwrap: bool,
     /// Add the root's heading-frame horizontal velocity as a pseudo-joint.
     pub root_velocity: Option<RootVelocity>,
@@ -295,7 +295,7 @@ impl Space {
 }
 
 /// The root's horizontal velocity in the body's heading frame, one sample a frame: x lateral,
-/// z forward, y 0, in data units per second times `scale` (DESIGN.md, "The root").
+/// z forward, y 0, in data units per second times `scale` (docs/design.md, "The root").
 ///
 /// The heading is the yaw of the root rotation's forward axis (+z of the root's frame) projected
 /// on the ground plane: the rotation is built from the root's three Euler channels in the

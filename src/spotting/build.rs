@@ -1,4 +1,4 @@
-//! Building template packs from labelled examples (DESIGN.md, "Templates"): per label a
+//! Building template packs from labelled examples (docs/design.md, "Templates"): per label a
 //! representative by EMD, a threshold per template calibrated from leave-one-out distances, and
 //! the core's pack emitter ([`morphmatch_core::pack`]).
 //!
@@ -54,12 +54,11 @@ pub const MAX_TEMPLATES: usize = 1024;
 
 /// Tolerance for position joints (metres, as Kinect gives them) when every joint is linear:
 /// 5 cm keeps a hand's arc (tens of cm) in a handful of key points. Chosen on MSRC-12 p01-p03
-/// (README, "Templates"): 0.01, 0.03, 0.05 and 0.1 gave template AUCs within 0.01 of each other.
+/// (docs/measurements.md, "Templates").
 pub const LINEAR_EPSILON: f32 = 0.05;
 
 /// Time scale for all-linear (metre) data: lambda 0.3 makes a shift of a third of the example
-/// cost as much as 10 cm. On MSRC-12 p01-p03, 0.1 and 0.3 separated labels best (AUC 0.914),
-/// 1 slightly less (0.907), 3 and 10 clearly less (more between distances under threshold).
+/// cost as much as 10 cm. Chosen on MSRC-12 p01-p03 (docs/measurements.md, "Templates").
 pub const LINEAR_LAMBDA: f32 = 0.3;
 
 /// A labelled example clip.

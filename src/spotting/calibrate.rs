@@ -1,5 +1,5 @@
 //! Threshold calibration on recordings: one factor for every template's threshold, chosen by the
-//! macro F1 of the real matcher on recordings with truth (README, "Spotting").
+//! macro F1 of the real matcher on recordings with truth (docs/design.md, "Templates").
 //!
 //! A template's threshold from its examples (`mean + k σ` of its within-label distances) is set
 //! on the cut examples, one window each. A stream is searched over every window, scale and

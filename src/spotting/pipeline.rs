@@ -1,5 +1,5 @@
 //! Live spotting: a reader thread, a bounded frame channel, the core's matcher on its own thread,
-//! an event channel, and a sink (a callback) — DESIGN.md's data flow
+//! an event channel, and a sink (a callback) — docs/design.md's data flow
 //! (`source -> parser -> channel map -> bounded channel -> matcher (core) -> event channel -> sinks`).
 //!
 //! ```no_run
@@ -362,7 +362,7 @@ impl Watcher {
     }
 
     /// A watcher with the settings `morphmatch watch` uses when given no flag: the EMD metric,
-    /// hop 2, scales 0.8, 1 and 1.25, competition with a 0.3 s hold (README, "Spotting").
+    /// hop 2, scales 0.8, 1 and 1.25, competition with a 0.3 s hold (docs/design.md, "Streaming, in the core").
     ///
     /// # Errors
     /// The pack does not parse.
@@ -636,7 +636,7 @@ fn map_names(
         .collect()
 }
 
-/// Frames at a stream's own times in, frames at the templates' rate out (DESIGN.md: template
+/// Frames at a stream's own times in, frames at the templates' rate out (docs/design.md: template
 /// durations are counted in frames, so the matcher must see the pack's rate, as `spot`'s
 /// resampling gives it).
 ///

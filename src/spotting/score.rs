@@ -1,4 +1,4 @@
-//! Spotting evaluation (README, "Spotting"): events against truth action points, per label
+//! Spotting evaluation (the protocol of docs/measurements.md, "Spotting"): events against truth action points, per label
 //! precision, recall and F1, macro averages and latency.
 //!
 //! # The matching rule

@@ -6,7 +6,7 @@
 //! of one set (UWave's X, Y, Z), packed three to a linear joint, so UWave's three axes become one
 //! 3-D joint; `--test` takes as many files, in the same order.
 //!
-//! ## UCR defaults (measured: see the README)
+//! ## UCR defaults (measured: docs/measurements.md)
 //!
 //! UCR series are compared at one length: every series (training and test) is resampled to the
 //! longest one's length (equal-length sets are unchanged), and `--frames` applies to manifests
@@ -16,7 +16,7 @@
 //! deviation times the series length (0.03): time `t` runs over [0, 1], so one frame of time
 //! then costs 0.03 deviations in the ground distance (paper eq. 3), as a frame costs one degree
 //! in the paper's setting. Both defaults were chosen by a sweep of leave-one-out accuracy on
-//! UWave X (first 300 series) and GesturePebbleZ1 (README). `--epsilon` and `--lambda` set the
+//! UWave X (first 300 series) and GesturePebbleZ1 (docs/measurements.md, "Retrieval, evaluation, classification"). `--epsilon` and `--lambda` set the
 //! values directly.
 
 use std::io::{self, Write};
@@ -94,9 +94,9 @@ pub struct ClassifyArgs {
     pub protocol: ProtocolArgs,
 }
 
-/// The default `--epsilon-std` (measured on the UCR gesture sets; see the README).
+/// The default `--epsilon-std` (measured on the UCR gesture sets; docs/measurements.md).
 pub const DEFAULT_EPSILON_STD: f32 = 0.2;
-/// The default `--lambda-std` (measured on the UCR gesture sets; see the README).
+/// The default `--lambda-std` (measured on the UCR gesture sets; docs/measurements.md).
 pub const DEFAULT_LAMBDA_STD: f32 = 0.03;
 
 /// A labelled set read for classification.

@@ -1,5 +1,5 @@
 //! `morphmatch embed --templates PACK --out DIR FILES...`: the inputs of the Cortex-M firmware
-//! example (`examples/cortex-m`, README "On a microcontroller"): the pack, the recordings as
+//! example (`examples/cortex-m`, docs/firmware.md): the pack, the recordings as
 //! frames the firmware feeds to the core's matcher, and the events the host's `spot` finds in
 //! them, so that the firmware can prove it fires the same events.
 //!
@@ -145,7 +145,7 @@ pub fn run(a: &EmbedArgs) -> Result<u8, Error> {
     let cfg = matcher_config(&a.matching, fps)?;
     let mut recordings = Vec::with_capacity(a.files.len());
     for file in &a.files {
-        // `spot`'s code path, step by step (commands/spot.rs, `run`).
+        // `spot`'s code path, step by step (cli/commands/spot.rs, `run`).
         let shown = file.display().to_string();
         let clip = a.read.with_kinect_default().read(file)?;
         let clip = conform(&clip, &pack, &names, fps).map_err(|e| e.context(shown.clone()))?;

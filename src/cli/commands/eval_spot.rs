@@ -1,6 +1,6 @@
 //! `morphmatch eval-spot --templates PACK --truth TRUTH.csv FILES...`: spot every recording with
-//! the core's matcher and score the events against truth action points (README, "Spotting";
-//! the rule is [`crate::spotting::score`]): per label precision, recall, F1, macro averages, latency.
+//! the core's matcher and score the events against truth action points (the protocol of
+//! docs/measurements.md, "Spotting"; the rule is [`crate::spotting::score`]): per label precision, recall, F1, macro averages, latency.
 //!
 //! With `--train FILE,...` the thresholds are first calibrated on training recordings (never the
 //! evaluated ones, nor those the templates were cut from): [`crate::spotting::calibrate::sweep`] multiplies

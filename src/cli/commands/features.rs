@@ -1,5 +1,5 @@
 //! `morphmatch features FILE`: the Douglas-Peucker key points of each joint (angles unwrapped
-//! first, optionally resampled), their count and the features `<x, y, z, t, m>` (DESIGN.md,
+//! first, optionally resampled), their count and the features `<x, y, z, t, m>` (docs/design.md,
 //! "Feature"), with the joint weights in use.
 
 use std::io::{self, Write};
@@ -41,7 +41,7 @@ pub struct FeaturesArgs {
 
     /// Default weights when no file is given.
     ///
-    /// `uniform` is the default by measurement (see DESIGN.md); `perceptual` uses the detected
+    /// `uniform` is the default by measurement (docs/design.md); `perceptual` uses the detected
     /// skeleton's table.
     #[arg(long, value_name = "WEIGHTING", value_enum)]
     pub weighting: Option<Weighting>,

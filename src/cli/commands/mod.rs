@@ -1,5 +1,5 @@
-//! The motion commands: `info`, `features`, `convert`, `search`, `eval`, `classify`, and the
-//! reading flags they share.
+//! One module a command: its clap arguments and its `run`. The flags several commands share are
+//! in [`crate::cli::args`]; what the commands compute is in the library layers.
 
 pub mod classify;
 pub mod convert;

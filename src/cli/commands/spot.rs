@@ -7,7 +7,7 @@
 //!
 //! `--metric spring` runs SPRING (streaming subsequence DTW over the templates' raw frames)
 //! through the same matcher; competition among overlapping events of different templates is on
-//! unless `--no-compete` (README, "Spotting").
+//! unless `--no-compete` (docs/design.md, "Streaming, in the core").
 
 use std::io::{self, Write};
 use std::path::PathBuf;

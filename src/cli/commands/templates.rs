@@ -64,7 +64,7 @@ pub struct BuildArgs {
     /// Seconds before each action point that an example starts.
     ///
     /// The default, 1 s, holds an MSRC-12 gesture's stroke up to its action point (the moment
-    /// the system should fire); 1.5 and 2 s separated labels less (README, "Templates").
+    /// the system should fire).
     #[arg(long, value_name = "SECONDS", default_value_t = 1.0, value_parser = ranged::<f64>("a number", Interval::NON_NEGATIVE))]
     pub before: f64,
 
@@ -82,7 +82,7 @@ pub struct BuildArgs {
     ///
     /// By default, with --truth, every threshold is multiplied by the factor that gives the
     /// best macro F1 when the recordings are spotted, each without the templates cut from it
-    /// (EMD and SPRING apart; README, "Spotting").
+    /// (EMD and SPRING apart; docs/design.md, "Templates").
     #[arg(long)]
     pub no_calibrate: bool,
 
@@ -118,7 +118,7 @@ pub struct BuildArgs {
     #[arg(long, value_name = "FILE")]
     pub weights: Option<PathBuf>,
 
-    /// Default weights when no file is given (uniform by measurement, see DESIGN.md).
+    /// Default weights when no file is given (uniform by measurement, see docs/design.md).
     #[arg(long, value_name = "WEIGHTING", value_enum)]
     pub weighting: Option<Weighting>,
 

@@ -5,7 +5,7 @@
 //! Rotation channels map to the sample's (x, y, z) by their names, whatever their order in the
 //! file (CMU writes `Zrotation Yrotation Xrotation`); a joint with fewer than three rotation
 //! channels pads with 0; a joint with none is not a joint of the clip. Position channels are kept
-//! apart as the joint's translation track (DESIGN.md, "The root").
+//! apart as the joint's translation track (docs/design.md, "The root").
 //!
 //! Two ways in: [`parse_str`] parses a whole text with `complete` parsers; [`BvhReader`] reads a
 //! frame at a time from any [`BufRead`], the header through its `Frame Time:` line, then one

@@ -12,7 +12,13 @@
 //! - [`motion`]: the clip model (joints, kinds, frames, resampling).
 //!   - [`motion::weights`]: per-joint weights of the motion distance.
 //! - [`io`]: reading motion, and where the bundled data lives.
-//!   - [`io::formats`]: BVH, ASF/AMC, delimited text and UCR readers, whole or streamed.
+//!   - [`io::formats`]: the readers' common interface, whole or streamed, and their errors.
+//!     - [`io::formats::bvh`]: BVH files.
+//!     - [`io::formats::asf_amc`]: Acclaim ASF skeletons and AMC motion.
+//!     - [`io::formats::csv`]: delimited text, a frame a line.
+//!     - [`io::formats::ucr`]: UCR time-series archive sets.
+//!     - [`io::formats::weights`]: joint weights files.
+//!     - [`io::formats::lex`]: lexical items the parsers share.
 //!   - [`io::manifest`]: manifests of labelled segments.
 //!   - [`io::serial`]: clean lines from a serial port.
 //! - [`retrieval`]: comparing clips and the paper's experiments.
@@ -31,6 +37,17 @@
 //! - [`cli`]: the command line: dispatch and exit codes.
 //!   - [`cli::args`]: shared flag groups and the value parsers.
 //!   - [`cli::commands`]: one module a command.
+//!     - [`cli::commands::info`]: `info`, what a motion file holds.
+//!     - [`cli::commands::features`]: `features`, key points and features of each joint.
+//!     - [`cli::commands::convert`]: `convert`, a clip's frames as delimited text.
+//!     - [`cli::commands::search`]: `search`, the k nearest clips of a database.
+//!     - [`cli::commands::eval`]: `eval`, the paper's experiments on a manifest.
+//!     - [`cli::commands::classify`]: `classify`, 1-NN classification.
+//!     - [`cli::commands::templates`]: `templates build | show | segments`.
+//!     - [`cli::commands::spot`]: `spot`, events in a recording.
+//!     - [`cli::commands::eval_spot`]: `eval-spot`, spotting scored against truth.
+//!     - [`cli::commands::watch`]: `watch`, a live stream.
+//!     - [`cli::commands::embed`]: `embed`, the firmware example's inputs.
 //!   - [`cli::bench`]: benchmark commands that print figures.
 //!   - [`cli::latency`]: `bench latency`, the live pipeline's latency.
 //!   - [`cli::demo`]: the demo, run with no command.

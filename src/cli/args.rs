@@ -18,6 +18,7 @@ use clap::{Args, ValueEnum};
 use morphmatch_core::matcher::{MatcherConfig, Metric as MatcherMetric};
 
 use crate::error::Error;
+use crate::io::formats::weights::read_weights_file;
 use crate::io::formats::{read_path, Layout, ReadOptions};
 use crate::motion::weights::{self, Weighting};
 use crate::motion::Clip;
@@ -471,7 +472,7 @@ impl ProtocolArgs {
     /// A bad weights file.
     pub fn joint_weights(&self, clip: &Clip) -> Result<Vec<f32>, Error> {
         Ok(match &self.weights {
-            Some(p) => weights::read_weights_file(p, clip.joint_names())?,
+            Some(p) => read_weights_file(p, clip.joint_names())?,
             None => weights::weights(
                 clip.joint_names(),
                 self.weighting.unwrap_or(weights::DEFAULT_WEIGHTING),

@@ -19,8 +19,6 @@ use std::fmt;
 use morphmatch_core::motion::{unwrap_samples, wrap180, Feature, JointKind, Sample};
 use morphmatch_core::simplify::simplify;
 
-use crate::io::formats::{FormatError, StreamFrame, StreamHeader};
-
 /// A translation track kept apart from the joints.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Track {
@@ -452,102 +450,42 @@ pub fn interpolate(a: &Sample, b: &Sample, kind: JointKind, f: f32) -> Sample {
     o
 }
 
-/// Collects a stream's frames into a [`Clip`].
+/// Everything a [`Clip`] holds, for the readers that assemble one from a stream
+/// (`io::formats`' clip builder); [`Clip::from_parts`] takes it as it is.
 #[derive(Debug)]
-pub struct ClipBuilder {
-    header: StreamHeader,
-    series: Vec<Vec<Sample>>,
-    tracks: Vec<Vec<Sample>>,
-    times: Vec<f64>,
-    timed: bool,
-    frames: usize,
+pub(crate) struct ClipParts {
+    pub format: &'static str,
+    pub source: String,
+    pub names: Vec<String>,
+    pub kinds: Vec<JointKind>,
+    pub channels: Vec<String>,
+    pub fps: f64,
+    pub fps_assumed: bool,
+    pub series: Vec<Vec<Sample>>,
+    pub tracks: Vec<Track>,
+    pub times: Option<Vec<f64>>,
+    pub frames: usize,
+    pub ignored: Vec<String>,
 }
 
-impl ClipBuilder {
-    /// A builder for frames shaped by `header`.
-    pub fn new(header: &StreamHeader, _source: &str) -> Self {
-        ClipBuilder {
-            header: header.clone(),
-            series: vec![Vec::new(); header.joints.len()],
-            tracks: vec![Vec::new(); header.translations.len()],
-            times: Vec::new(),
-            timed: true,
-            frames: 0,
-        }
-    }
-
-    /// Reserve room for `n` more frames (callers bound `n` by the bytes left, never by a
-    /// declared count alone).
-    pub fn reserve(&mut self, n: usize) {
-        for s in self.series.iter_mut().chain(self.tracks.iter_mut()) {
-            s.reserve(n);
-        }
-    }
-
-    /// Append one frame.
-    pub fn push(&mut self, f: &StreamFrame) {
-        for (s, v) in self.series.iter_mut().zip(&f.joints) {
-            s.push(*v);
-        }
-        for (s, v) in self.tracks.iter_mut().zip(&f.translations) {
-            s.push(*v);
-        }
-        match f.time {
-            Some(t) if self.timed => self.times.push(t),
-            _ => {
-                self.timed = false;
-                self.times = Vec::new();
-            }
-        }
-        self.frames += 1;
-    }
-
-    /// The clip.
-    ///
-    /// # Errors
-    /// [`FormatError::Invalid`] when there is no joint or no frame.
-    pub fn finish(self, source: &str) -> Result<Clip, FormatError> {
-        let h = self.header;
-        if h.joints.is_empty() {
-            return Err(FormatError::invalid(
-                source,
-                "no joint with rotation or position channels",
-            ));
-        }
-        if self.frames == 0 {
-            return Err(FormatError::invalid(source, "no frames"));
-        }
-        let mut fps = h.fps;
-        let times = if self.timed && self.frames > 0 {
-            let span = self.times[self.frames - 1] - self.times[0];
-            if self.frames > 1 && span > 0.0 {
-                fps = (self.frames - 1) as f64 / span;
-            }
-            Some(self.times)
-        } else {
-            None
-        };
-        let fps_assumed = h.fps_assumed && (times.is_none() || self.frames < 2);
-        Ok(Clip {
-            format: h.format.name(),
-            source: source.to_string(),
-            names: h.joints,
-            kinds: h.kinds,
-            channels: h.channels,
-            fps,
-            fps_assumed,
-            series: self.series,
-            tracks: h
-                .translations
-                .into_iter()
-                .zip(self.tracks)
-                .map(|(joint, series)| Track { joint, series })
-                .collect(),
-            times,
+impl Clip {
+    /// A clip from its parts, from the first frame (the reader has checked them).
+    pub(crate) fn from_parts(p: ClipParts) -> Clip {
+        Clip {
+            format: p.format,
+            source: p.source,
+            names: p.names,
+            kinds: p.kinds,
+            channels: p.channels,
+            fps: p.fps,
+            fps_assumed: p.fps_assumed,
+            series: p.series,
+            tracks: p.tracks,
+            times: p.times,
             first_frame: 0,
-            frames: self.frames,
-            ignored: h.ignored,
-        })
+            frames: p.frames,
+            ignored: p.ignored,
+        }
     }
 }
 

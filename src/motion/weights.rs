@@ -1,15 +1,12 @@
 //! Per-joint weights `W_j` of the motion distance (paper eq. 1: `sum_j W_j * EMD_j`).
 //!
 //! Three perceptual tables, one per known skeleton (CMU BVH, CMU ASF, Kinect v1), each weight
-//! explained in one line, and a weights file that overrides them ([`read_weights_file`]). Which
-//! one is used by default is the single switch [`DEFAULT_WEIGHTING`]: docs/design.md records that in a
-//! reference prototype a simple perceptual table (fingers 0.1, toes 0.2, wrists 0.3, the rest 1)
-//! lost mAP against uniform weights on both benchmarks, so the default is uniform; the tables are
-//! kept so that the measurement can be redone.
+//! explained in one line; a weights file overrides them (read by [`crate::io::formats::weights`]).
+//! Which one is used by default is the single switch [`DEFAULT_WEIGHTING`]: docs/design.md
+//! records that in a reference prototype a simple perceptual table (fingers 0.1, toes 0.2, wrists
+//! 0.3, the rest 1) lost mAP against uniform weights on both benchmarks, so the default is
+//! uniform; the tables are kept so that the measurement can be redone.
 
-use std::path::Path;
-
-use crate::io::formats::FormatError;
 use crate::motion::Clip;
 
 /// How default weights are chosen.
@@ -211,85 +208,6 @@ pub fn default_weights(clip: &Clip) -> Vec<f32> {
     weights(clip.joint_names(), DEFAULT_WEIGHTING)
 }
 
-/// Parse a weights text: one `joint weight` (or `joint,weight`) a line, `#` comments; joints it
-/// does not name keep `base`'s weight. A joint the clip lacks, or a negative or non-finite weight,
-/// is an error with its position.
-///
-/// # Errors
-/// [`FormatError::Syntax`].
-pub fn parse_weights(
-    text: &str,
-    file: &str,
-    names: &[String],
-    base: &[f32],
-) -> Result<Vec<f32>, FormatError> {
-    let mut w = base.to_vec();
-    for (k, line) in text.lines().enumerate() {
-        let l = line.split('#').next().unwrap_or("").trim();
-        if l.is_empty() {
-            continue;
-        }
-        let col = |s: &str| {
-            line[..s.as_ptr() as usize - line.as_ptr() as usize]
-                .chars()
-                .count()
-                + 1
-        };
-        let mut parts = l.split([',', ' ', '\t']).filter(|s| !s.is_empty());
-        let name = parts.next().unwrap_or("");
-        let Some(j) = names.iter().position(|n| n == name) else {
-            return Err(FormatError::syntax(
-                file,
-                k + 1,
-                col(name),
-                "a joint name of the clip",
-                format!("{name:?}"),
-            ));
-        };
-        let v = parts.next().unwrap_or("");
-        match crate::io::formats::lex::number(v) {
-            Ok(("", x)) if x >= 0.0 => w[j] = x,
-            _ => {
-                let at = if v.is_empty() { line.len() + 1 } else { col(v) };
-                return Err(FormatError::syntax(
-                    file,
-                    k + 1,
-                    at,
-                    "a weight (a finite number >= 0)",
-                    if v.is_empty() {
-                        "end of line".into()
-                    } else {
-                        format!("{v:?}")
-                    },
-                ));
-            }
-        }
-        if let Some(extra) = parts.next() {
-            return Err(FormatError::syntax(
-                file,
-                k + 1,
-                col(extra),
-                "end of line",
-                format!("{extra:?}"),
-            ));
-        }
-    }
-    Ok(w)
-}
-
-/// Read a weights file (see [`parse_weights`]) over the default weights of `names`.
-///
-/// # Errors
-/// [`FormatError`].
-pub fn read_weights_file(path: &Path, names: &[String]) -> Result<Vec<f32>, FormatError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| FormatError::Io {
-        file: file.clone(),
-        source,
-    })?;
-    parse_weights(&text, &file, names, &weights(names, DEFAULT_WEIGHTING))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -314,25 +232,5 @@ mod tests {
         for t in [CMU_BVH, CMU_ASF, KINECT] {
             assert!(t.iter().all(|e| e.1 > 0.0 && !e.2.is_empty()));
         }
-    }
-
-    #[test]
-    fn weights_file() {
-        let n = names(&["a", "b"]);
-        assert_eq!(
-            parse_weights("# w\nb 0.5\n", "w", &n, &[1.0, 1.0]).unwrap(),
-            vec![1.0, 0.5]
-        );
-        let e = parse_weights("c 1\n", "w", &n, &[1.0, 1.0])
-            .unwrap_err()
-            .to_string();
-        assert_eq!(e, "w:1:1: expected a joint name of the clip, found \"c\"");
-        let e = parse_weights("a,-1\n", "w", &n, &[1.0, 1.0])
-            .unwrap_err()
-            .to_string();
-        assert_eq!(
-            e,
-            "w:1:3: expected a weight (a finite number >= 0), found \"-1\""
-        );
     }
 }

@@ -12,6 +12,7 @@ use morphmatch_core::simplify::DEFAULT_EPSILON;
 use crate::cli::args::{ranged, Interval, ReadArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
+use crate::io::formats::weights::read_weights_file;
 use crate::motion::weights::{self, Weighting};
 
 /// Arguments of `features`.
@@ -71,7 +72,7 @@ pub fn run(a: &FeaturesArgs) -> Result<u8, Error> {
             .map_err(|e| Error::new(e).context(name.clone()))?;
     }
     let w = match &a.weights {
-        Some(p) => weights::read_weights_file(p, clip.joint_names())?,
+        Some(p) => read_weights_file(p, clip.joint_names())?,
         None => weights::weights(
             clip.joint_names(),
             a.weighting.unwrap_or(weights::DEFAULT_WEIGHTING),

@@ -18,6 +18,7 @@ use crate::cli::args::ReadArgs;
 use crate::cli::args::{ranged, Interval, MatcherArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
+use crate::io::formats::weights::read_weights_file;
 use crate::io::manifest;
 use crate::motion::weights::{self, Weighting};
 use crate::spotting::build::{
@@ -383,7 +384,7 @@ fn run_build(a: &BuildArgs) -> Result<u8, Error> {
         DEFAULT_LAMBDA
     });
     let w = match &a.weights {
-        Some(p) => weights::read_weights_file(p, first.joint_names())?,
+        Some(p) => read_weights_file(p, first.joint_names())?,
         None => weights::weights(
             first.joint_names(),
             a.weighting.unwrap_or(weights::DEFAULT_WEIGHTING),

@@ -20,11 +20,12 @@ use morphmatch_core::motion::JointKind;
 use nom::Parser;
 
 use super::lex::{blanks, keyword, line_end, number, number_f64, rest_of_line, space, unsigned};
+use super::ClipBuilder;
 use super::{
     read_line_capped, to_format_error, trim_eol, Format, FormatError, MotionStream, PErr, PResult,
     ReadOptions, StreamFrame, StreamHeader, MAX_LINE,
 };
-use crate::motion::{Clip, ClipBuilder};
+use crate::motion::Clip;
 
 /// Deepest joint nesting accepted (CMU's deepest is 8).
 pub const MAX_DEPTH: usize = 256;

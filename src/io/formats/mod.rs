@@ -15,6 +15,7 @@ pub mod bvh;
 pub mod csv;
 pub mod lex;
 pub mod ucr;
+pub mod weights;
 
 use std::borrow::Cow;
 use std::fmt;
@@ -25,7 +26,7 @@ use std::path::{Path, PathBuf};
 use morphmatch_core::motion::{JointKind, Sample};
 use nom::error::{ContextError, ErrorKind, FromExternalError, ParseError};
 
-use crate::motion::{Clip, ClipBuilder};
+use crate::motion::{Clip, ClipParts, Track};
 
 /// The longest line any reader accepts, in bytes (a BVH frame of 1,000 joints x 6 channels at
 /// 40 bytes a value is 240 kB): a file without line ends cannot make a reader buffer it whole.
@@ -562,6 +563,104 @@ pub fn read_path(path: &Path, opts: &ReadOptions) -> Result<Clip, FormatError> {
         clip.translations_to_joints();
     }
     Ok(clip)
+}
+
+/// Collects a stream's frames into a [`Clip`].
+#[derive(Debug)]
+pub struct ClipBuilder {
+    header: StreamHeader,
+    series: Vec<Vec<Sample>>,
+    tracks: Vec<Vec<Sample>>,
+    times: Vec<f64>,
+    timed: bool,
+    frames: usize,
+}
+
+impl ClipBuilder {
+    /// A builder for frames shaped by `header`.
+    pub fn new(header: &StreamHeader, _source: &str) -> Self {
+        ClipBuilder {
+            header: header.clone(),
+            series: vec![Vec::new(); header.joints.len()],
+            tracks: vec![Vec::new(); header.translations.len()],
+            times: Vec::new(),
+            timed: true,
+            frames: 0,
+        }
+    }
+
+    /// Reserve room for `n` more frames (callers bound `n` by the bytes left, never by a
+    /// declared count alone).
+    pub fn reserve(&mut self, n: usize) {
+        for s in self.series.iter_mut().chain(self.tracks.iter_mut()) {
+            s.reserve(n);
+        }
+    }
+
+    /// Append one frame.
+    pub fn push(&mut self, f: &StreamFrame) {
+        for (s, v) in self.series.iter_mut().zip(&f.joints) {
+            s.push(*v);
+        }
+        for (s, v) in self.tracks.iter_mut().zip(&f.translations) {
+            s.push(*v);
+        }
+        match f.time {
+            Some(t) if self.timed => self.times.push(t),
+            _ => {
+                self.timed = false;
+                self.times = Vec::new();
+            }
+        }
+        self.frames += 1;
+    }
+
+    /// The clip.
+    ///
+    /// # Errors
+    /// [`FormatError::Invalid`] when there is no joint or no frame.
+    pub fn finish(self, source: &str) -> Result<Clip, FormatError> {
+        let h = self.header;
+        if h.joints.is_empty() {
+            return Err(FormatError::invalid(
+                source,
+                "no joint with rotation or position channels",
+            ));
+        }
+        if self.frames == 0 {
+            return Err(FormatError::invalid(source, "no frames"));
+        }
+        let mut fps = h.fps;
+        let times = if self.timed && self.frames > 0 {
+            let span = self.times[self.frames - 1] - self.times[0];
+            if self.frames > 1 && span > 0.0 {
+                fps = (self.frames - 1) as f64 / span;
+            }
+            Some(self.times)
+        } else {
+            None
+        };
+        let fps_assumed = h.fps_assumed && (times.is_none() || self.frames < 2);
+        Ok(Clip::from_parts(ClipParts {
+            format: h.format.name(),
+            source: source.to_string(),
+            names: h.joints,
+            kinds: h.kinds,
+            channels: h.channels,
+            fps,
+            fps_assumed,
+            series: self.series,
+            tracks: h
+                .translations
+                .into_iter()
+                .zip(self.tracks)
+                .map(|(joint, series)| Track { joint, series })
+                .collect(),
+            times,
+            frames: self.frames,
+            ignored: h.ignored,
+        }))
+    }
 }
 
 #[cfg(test)]

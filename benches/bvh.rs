@@ -1,5 +1,6 @@
-//! BVH parse throughput over the 98 CMU files of `../shared/data/cmu`, against the `bvh_anim`
-//! crate on the same bytes, in one run on one core. Prints MB/s (MB = 10^6 bytes) for: our
+//! BVH parse throughput over the 98 CMU files of `../shared/data/cmu` (or, without that folder
+//! beside the checkout, the 8 bundled clips of `data/cmu-demo`), against the `bvh_anim` crate on
+//! the same bytes, in one run on one core; the first line says which set it ran on. Prints MB/s (MB = 10^6 bytes) for: our
 //! whole-text parser (UTF-8 check + [`parse_str`]), our frame-at-a-time reader over the bytes,
 //! and `bvh_anim::from_bytes`; each the best of 5 passes after a warm-up over all files.
 //!
@@ -14,7 +15,7 @@ use morphmatch::formats::{read_stream, ReadOptions};
 
 fn bvh_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .expect("the CMU corpus at ../shared/data/cmu")
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| e.expect("a directory entry").path())
         .collect();
     entries.sort();
@@ -41,7 +42,16 @@ fn best<F: FnMut(&[u8]) -> usize>(files: &[Vec<u8>], passes: usize, mut f: F) ->
 }
 
 fn main() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/cmu");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let corpus = root.join("../shared/data/cmu");
+    let (dir, set) = if corpus.is_dir() {
+        (corpus, "the CMU corpus, ../shared/data/cmu")
+    } else {
+        (
+            root.join("data/cmu-demo"),
+            "the bundled clips, data/cmu-demo (../shared/data/cmu is absent)",
+        )
+    };
     let mut paths = Vec::new();
     bvh_files(&dir, &mut paths);
     let files: Vec<Vec<u8>> = paths
@@ -55,7 +65,7 @@ fn main() {
         .unwrap_or(5);
     let mb = bytes as f64 / 1e6;
     println!(
-        "bvh parse: {} files, {mb:.1} MB, best of {passes} passes, one thread",
+        "bvh parse: {} files of {set}, {mb:.1} MB, best of {passes} passes, one thread",
         files.len()
     );
 

@@ -1,21 +1,14 @@
 //! The binary: `info`, `features`, `convert` on real files, exit codes and error lines.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_morphmatch"))
-}
-
-fn data(rel: &str) -> PathBuf {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data")).join(rel)
-}
+use crate::fixtures::{bin, bundled, demo, files_in, shared};
 
 #[test]
 fn info_reports_and_fails_with_2_on_a_bad_file() {
     let out = bin()
         .arg("info")
-        .arg(data("cmu-demo/01_14.bvh"))
+        .arg(demo("01_14.bvh"))
         .output()
         .unwrap();
     assert!(out.status.success());
@@ -28,7 +21,7 @@ fn info_reports_and_fails_with_2_on_a_bad_file() {
     std::fs::write(&bad, "HIERARCHY\nROOT\n").unwrap();
     let out = bin()
         .arg("info")
-        .arg(data("cmu-demo/01_14.bvh"))
+        .arg(demo("01_14.bvh"))
         .arg(&bad)
         .output()
         .unwrap();
@@ -48,7 +41,7 @@ fn info_reports_and_fails_with_2_on_a_bad_file() {
 fn convert_pipes_into_info_and_features() {
     let mut conv = bin()
         .arg("convert")
-        .arg(data("asf-amc/cmu-walk/walk_01.amc"))
+        .arg(bundled("asf-amc/cmu-walk/walk_01.amc"))
         .stdout(Stdio::piped())
         .spawn()
         .unwrap();
@@ -69,7 +62,7 @@ fn convert_pipes_into_info_and_features() {
     assert_eq!(v["format"], "csv");
     let out = bin()
         .args(["features", "--json", "--frames", "128", "--epsilon", "10"])
-        .arg(data("cmu-demo/02_04.bvh"))
+        .arg(demo("02_04.bvh"))
         .output()
         .unwrap();
     assert!(out.status.success());
@@ -87,12 +80,9 @@ fn convert_pipes_into_info_and_features() {
 }
 
 #[test]
-fn kinect_layout_flag_and_relative_joint() {
-    let f = std::fs::read_dir(data("msrc12/data"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .find(|p| p.extension().is_some_and(|e| e == "csv"))
-        .unwrap();
+#[ignore = "needs ../shared/data (research-only corpora)"]
+fn kinect_layout_flag_reads_msrc12_and_a_missing_joint_is_refused() {
+    let f = files_in(&shared("msrc12/data"), "csv").remove(0);
     let out = bin()
         .args(["info", "--layout", "kinect20"])
         .arg(&f)
@@ -113,12 +103,12 @@ fn kinect_layout_flag_and_relative_joint() {
 }
 
 #[test]
-fn weights_file_overrides() {
+fn a_weights_file_overrides_joint_weights_and_a_bad_name_is_refused() {
     let w = std::env::temp_dir().join(format!("mm-w-{}.txt", std::process::id()));
     std::fs::write(&w, "# fingers down\nLThumb 0.1\n").unwrap();
     let out = bin()
         .arg("features")
-        .arg(data("cmu-demo/01_14.bvh"))
+        .arg(demo("01_14.bvh"))
         .arg("--weights")
         .arg(&w)
         .output()
@@ -136,7 +126,7 @@ fn weights_file_overrides() {
     std::fs::write(&w, "Thumb 0.1\n").unwrap();
     let out = bin()
         .arg("features")
-        .arg(data("cmu-demo/01_14.bvh"))
+        .arg(demo("01_14.bvh"))
         .arg("--weights")
         .arg(&w)
         .output()

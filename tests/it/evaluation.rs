@@ -1,21 +1,12 @@
-//! `search`, `eval` and `classify` through the binary, on real data from `../shared/data`.
+//! `search` and `eval` through the binary on the bundled clips (`data/cmu-demo`), `classify` on
+//! UCR gesture sets (`../shared/data/ucr`).
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_morphmatch"))
-}
-
-fn data(rel: &str) -> PathBuf {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data")).join(rel)
-}
+use crate::fixtures::{bin, bundled, demo, fresh_dir, shared};
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mm-eval-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    fresh_dir(&format!("eval-{name}"))
 }
 
 fn json(out: &std::process::Output) -> serde_json::Value {
@@ -32,9 +23,9 @@ fn search_finds_the_query_itself_first() {
     for metric in ["emd", "dtw", "us"] {
         let out = bin()
             .args(["search", "--json", "-k", "3", "--metric", metric, "--db"])
-            .arg(data("cmu-demo"))
+            .arg(bundled("cmu-demo"))
             .arg("--query")
-            .arg(data("cmu-demo/02_04.bvh"))
+            .arg(demo("02_04.bvh"))
             .output()
             .unwrap();
         let v = json(&out);
@@ -52,7 +43,6 @@ fn search_finds_the_query_itself_first() {
 
 /// A small manifest: two segments of each of three demo clips.
 fn small_manifest(dir: &Path) -> PathBuf {
-    let demo = data("cmu-demo");
     let mut m = String::from("file,start_frame,end_frame,label\n");
     for (f, l) in [
         ("07_01.bvh", "walk"),
@@ -60,7 +50,7 @@ fn small_manifest(dir: &Path) -> PathBuf {
         ("09_01.bvh", "run"),
     ] {
         for (s, e) in [(0, 60), (60, 130)] {
-            m.push_str(&format!("{}/{f},{s},{e},{l}\n", demo.display()));
+            m.push_str(&format!("{},{s},{e},{l}\n", demo(f).display()));
         }
     }
     let p = dir.join("m.csv");
@@ -88,7 +78,7 @@ fn eval_writes_every_figure_and_one_json_object() {
         assert!((0.0..=1.0).contains(&map), "{metric}: {r}");
         assert_eq!(r["precision_at_recall"].as_array().unwrap().len(), 11);
         assert_eq!(r["pairs"], 30);
-        assert!(r["per_label"]["walk"]["query_ms"].as_f64().unwrap() >= 0.0);
+        assert!(r["per_label"]["walk"]["query_ms"].is_number(), "{metric}: {r}");
         for f in [
             format!("matrix-{metric}.png"),
             format!("matrix-{metric}.csv"),
@@ -133,7 +123,7 @@ fn eval_fails_with_2_on_a_short_us_segment() {
 
 /// The first `n` lines of a UCR TRAIN file, written to `dir`.
 fn ucr_head(dir: &Path, set: &str, n: usize) -> PathBuf {
-    let text = std::fs::read_to_string(data(&format!("ucr/{set}/{set}_TRAIN.tsv"))).unwrap();
+    let text = std::fs::read_to_string(shared(&format!("ucr/{set}/{set}_TRAIN.tsv"))).unwrap();
     let head: Vec<&str> = text.lines().take(n).collect();
     let p = dir.join(format!("{set}.tsv"));
     std::fs::write(&p, head.join("\n") + "\n").unwrap();
@@ -141,7 +131,8 @@ fn ucr_head(dir: &Path, set: &str, n: usize) -> PathBuf {
 }
 
 #[test]
-fn classify_leave_one_out_one_and_three_channels() {
+#[ignore = "needs ../shared/data (research-only corpora)"]
+fn classify_leave_one_out_train_test_and_misaligned_channels_on_uwave() {
     let dir = tmp("ucr");
     let axes: Vec<PathBuf> = ["X", "Y", "Z"]
         .iter()

@@ -1,6 +1,7 @@
-//! Readers on the real corpus (`../shared/data`), the malformed-input suite, and round trips.
+//! Readers on real files (the bundled CMU clips, ASF/AMC walk and mocap6; MSRC-12, endorphin
+//! and the whole CMU set from `../shared/data`), the malformed-input suite, and round trips.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use morphmatch::commands::convert::write_clip;
 use morphmatch::formats::bvh::{parse_str, BvhReader};
@@ -11,19 +12,7 @@ use morphmatch::formats::{
 use morphmatch::manifest;
 use morphmatch::motion::Clip;
 
-fn data(rel: &str) -> PathBuf {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data")).join(rel)
-}
-
-fn files(dir: &str, ext: &str) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(data(dir))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == ext))
-        .collect();
-    v.sort();
-    v
-}
+use crate::fixtures::{bundled, bvh_tree, demo, files_in, rng, shared};
 
 const SMALL: &str = "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n  JOINT Spine\n  {\n    OFFSET 0 1 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 1 0\n    }\n  }\n}\nMOTION\nFrames: 2\nFrame Time: 0.0083333\n1 2 3 30 20 10 5 6 7\n1 2 3 31 21 11 8 9 10\n";
 
@@ -49,10 +38,9 @@ fn csv_err(text: &str, opts: &ReadOptions) -> String {
     }
 }
 
-#[test]
-fn cmu_demo_and_some_cmu_bvh_read_whole_and_streamed_alike() {
-    let mut paths = files("cmu-demo", "bvh");
-    paths.push(data("cmu/01/01_01.bvh"));
+/// Every file of `paths` parsed whole and streamed gives the same 31-joint, 120 Hz clip.
+fn read_whole_and_streamed_alike(paths: Vec<PathBuf>) {
+    assert!(!paths.is_empty());
     for p in paths {
         let text = std::fs::read_to_string(&p).unwrap();
         let whole = parse_str(&text, "x").unwrap();
@@ -65,9 +53,22 @@ fn cmu_demo_and_some_cmu_bvh_read_whole_and_streamed_alike() {
 }
 
 #[test]
-fn asf_amc_pairs_read() {
+fn bundled_cmu_bvh_read_whole_and_streamed_alike() {
+    read_whole_and_streamed_alike(files_in(&bundled("cmu-demo"), "bvh"));
+}
+
+#[test]
+#[ignore = "needs ../shared/data (research-only corpora)"]
+fn every_cmu_bvh_reads_whole_and_streamed_alike() {
+    let paths = bvh_tree(&shared("cmu"));
+    assert_eq!(paths.len(), 98);
+    read_whole_and_streamed_alike(paths);
+}
+
+#[test]
+fn the_cmu_asf_amc_walk_reads_with_its_root_translation() {
     let walk = read_path(
-        &data("asf-amc/cmu-walk/walk_01.amc"),
+        &bundled("asf-amc/cmu-walk/walk_01.amc"),
         &ReadOptions::default(),
     )
     .unwrap();
@@ -79,8 +80,13 @@ fn asf_amc_pairs_read() {
     );
     let lfemur = walk.joint_index("lfemur").unwrap();
     assert!(walk.series(lfemur).iter().any(|s| s[0] != 0.0));
+}
+
+#[test]
+#[ignore = "needs ../shared/data (research-only corpora)"]
+fn the_endorphin_asf_amc_maps_bones_by_name() {
     let endo = read_path(
-        &data("asf-amc/endorphin/walking.amc"),
+        &shared("asf-amc/endorphin/walking.amc"),
         &ReadOptions::default(),
     )
     .unwrap();
@@ -93,7 +99,7 @@ fn asf_amc_pairs_read() {
 
 #[test]
 fn mocap6_reads_with_its_header() {
-    let p = data("mocap6/sensor_data_per_tstep.csv");
+    let p = bundled("mocap6/sensor_data_per_tstep.csv");
     let c = read_path(&p, &ReadOptions::default()).unwrap();
     assert_eq!(c.frame_count(), 2058);
     assert_eq!(c.joint_names()[0], "lowerback");
@@ -112,12 +118,13 @@ fn mocap6_reads_with_its_header() {
 }
 
 #[test]
+#[ignore = "needs ../shared/data (research-only corpora)"]
 fn msrc12_reads_with_kinect20() {
     let opts = ReadOptions {
         layout: Layout::Kinect20,
         ..Default::default()
     };
-    for p in files("msrc12/data", "csv").into_iter().take(2) {
+    for p in files_in(&shared("msrc12/data"), "csv").into_iter().take(2) {
         let mut c = read_path(&p, &opts).unwrap();
         assert_eq!(c.joint_count(), 20);
         assert!((c.fps() - 30.0).abs() < 0.5, "{}", c.fps());
@@ -127,13 +134,14 @@ fn msrc12_reads_with_kinect20() {
 }
 
 #[test]
+#[ignore = "needs ../shared/data (research-only corpora)"]
 fn benchmark_manifest_reads_into_labelled_clips() {
-    let m = manifest::read_entries(&data("cmu/benchmark.csv")).unwrap();
+    let m = manifest::read_entries(&shared("cmu/benchmark.csv")).unwrap();
     assert_eq!(m.len(), 79);
     let labels: std::collections::BTreeSet<_> = m.iter().map(|e| e.label.as_str()).collect();
     assert_eq!(labels.len(), 5);
     assert!(m.iter().all(|e| e.path.exists()));
-    let clips = manifest::read(&data("cmu/benchmark.csv"), &ReadOptions::default()).unwrap();
+    let clips = manifest::read(&shared("cmu/benchmark.csv"), &ReadOptions::default()).unwrap();
     assert_eq!(clips.len(), 79);
     for c in &clips {
         assert_eq!(c.clip.frame_count(), c.entry.end - c.entry.start);
@@ -148,23 +156,9 @@ fn round_trip(c: &Clip) -> Clip {
     read_stream(&mut r, "rt.csv").unwrap()
 }
 
-#[test]
-fn convert_output_reads_back_exactly() {
-    let opts = ReadOptions {
-        layout: Layout::Kinect20,
-        ..Default::default()
-    };
-    let kinect = files("msrc12/data", "csv").remove(0);
-    for c in [
-        read_path(&data("cmu-demo/01_14.bvh"), &ReadOptions::default()).unwrap(),
-        read_path(
-            &data("asf-amc/cmu-walk/walk_01.amc"),
-            &ReadOptions::default(),
-        )
-        .unwrap(),
-        read_path(&kinect, &opts).unwrap(),
-        parse_str(SMALL, "s").unwrap().resample(7).unwrap(),
-    ] {
+/// `convert`'s CSV of each clip reads back as the same clip.
+fn reads_back_exactly(clips: Vec<Clip>) {
+    for c in clips {
         let back = round_trip(&c);
         assert_eq!(back.joint_names(), c.joint_names());
         assert_eq!(back.kinds(), c.kinds());
@@ -184,7 +178,36 @@ fn convert_output_reads_back_exactly() {
 }
 
 #[test]
-fn streaming_memory_does_not_follow_a_lying_frame_count() {
+fn convert_output_reads_back_exactly() {
+    reads_back_exactly(vec![
+        read_path(&demo("01_14.bvh"), &ReadOptions::default()).unwrap(),
+        read_path(
+            &bundled("asf-amc/cmu-walk/walk_01.amc"),
+            &ReadOptions::default(),
+        )
+        .unwrap(),
+        read_path(
+            &bundled("mocap6/sensor_data_per_tstep.csv"),
+            &ReadOptions::default(),
+        )
+        .unwrap(),
+        parse_str(SMALL, "s").unwrap().resample(7).unwrap(),
+    ]);
+}
+
+#[test]
+#[ignore = "needs ../shared/data (research-only corpora)"]
+fn convert_output_of_a_kinect_recording_reads_back_exactly() {
+    let opts = ReadOptions {
+        layout: Layout::Kinect20,
+        ..Default::default()
+    };
+    let kinect = files_in(&shared("msrc12/data"), "csv").remove(0);
+    reads_back_exactly(vec![read_path(&kinect, &opts).unwrap()]);
+}
+
+#[test]
+fn a_lying_frame_count_is_neither_allocated_nor_awaited_and_is_reported() {
     // A header declaring 4e9 frames: the reader must neither allocate for them nor hang; it
     // reports the shortfall at the end.
     let lying = SMALL.replace("Frames: 2", "Frames: 4000000000");
@@ -268,7 +291,7 @@ fn malformed_bvh() {
 
 #[test]
 fn garbage_never_panics_and_is_positioned() {
-    let mut rng = fastrand::Rng::with_seed(7);
+    let mut rng = rng(7);
     for n in 0..300 {
         let len = rng.usize(0..400);
         let mut bytes: Vec<u8> = (0..len).map(|_| rng.u8(..)).collect();

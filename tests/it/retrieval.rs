@@ -1,7 +1,6 @@
 //! Retrieval: the pruned k-NN search returns the exhaustive search's top k (same clips, order and
-//! distances) under EMD, DTW and Uniform Scaling, on real CMU segments and on random series.
-
-use std::path::{Path, PathBuf};
+//! distances) under EMD, DTW and Uniform Scaling, on real CMU segments (of the bundled clips, and
+//! of the benchmark manifest in `../shared/data`) and on random series.
 
 use morphmatch::formats::ReadOptions;
 use morphmatch::metric::{Matcher, Metric, Prepared, Protocol, Space};
@@ -9,13 +8,12 @@ use morphmatch::motion::Clip;
 use morphmatch::retrieval::{knn, load};
 use morphmatch_core::JointKind;
 
-fn data(rel: &str) -> PathBuf {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data")).join(rel)
-}
+use crate::fixtures::{bundled, demo, fresh_dir, rng, shared};
 
-/// A manifest of the first `n` benchmark segments, two from each label group at least.
+/// `n` segments of the benchmark manifest, evenly spaced over it: two from each label group at
+/// least.
 fn benchmark_subset(n: usize) -> Vec<Clip> {
-    let items = load(&data("cmu/benchmark.csv"), &ReadOptions::default(), &[]).unwrap();
+    let items = load(&shared("cmu/benchmark.csv"), &ReadOptions::default(), &[]).unwrap();
     let step = items.len() / n;
     items
         .into_iter()
@@ -40,9 +38,38 @@ fn check_same_top_k(space: &Space, items: &[Prepared], k: usize) -> (usize, usiz
     (computed, skipped)
 }
 
-#[test]
-fn pruned_search_equals_exhaustive_on_cmu_segments() {
-    let clips = benchmark_subset(16);
+/// 16 segments of 131 to 240 frames cut from the eight bundled clips (one to four a clip).
+fn bundled_segments() -> Vec<Clip> {
+    let dir = fresh_dir("retrieval-segments");
+    let mut m = String::from("file,start_frame,end_frame,label\n");
+    for (f, cuts, l) in [
+        ("07_01.bvh", &[(0, 150), (150, 300)][..], "walk"),
+        ("08_01.bvh", &[(0, 150)][..], "walk"),
+        ("09_01.bvh", &[(0, 149)][..], "run"),
+        ("09_02.bvh", &[(0, 131)][..], "run"),
+        ("02_04.bvh", &[(0, 240), (240, 480)][..], "jump"),
+        ("02_09.bvh", &[(0, 240), (240, 480), (480, 720)][..], "swordplay"),
+        ("01_14.bvh", &[(0, 240), (600, 840), (1200, 1440), (1800, 2040)][..], "climb"),
+        ("06_08.bvh", &[(0, 170), (170, 340)][..], "other"),
+    ] {
+        for (s, e) in cuts {
+            m.push_str(&format!("{},{s},{e},{l}\n", demo(f).display()));
+        }
+    }
+    let p = dir.join("segments.csv");
+    std::fs::write(&p, m).unwrap();
+    let clips: Vec<Clip> = load(&p, &ReadOptions::default(), &[])
+        .unwrap()
+        .into_iter()
+        .map(|i| i.clip)
+        .collect();
+    assert_eq!(clips.len(), 16);
+    clips
+}
+
+/// Pruned and exhaustive 3-NN searches agree over `clips` under EMD, DTW and Uniform Scaling,
+/// and the bounds prune some pairs under each.
+fn pruned_equals_exhaustive(clips: &[Clip]) {
     for metric in [Metric::Emd, Metric::Dtw, Metric::Us] {
         let space = Space::new(
             metric,
@@ -61,8 +88,19 @@ fn pruned_search_equals_exhaustive_on_cmu_segments() {
 }
 
 #[test]
+fn pruned_search_equals_exhaustive_on_bundled_cmu_segments() {
+    pruned_equals_exhaustive(&bundled_segments());
+}
+
+#[test]
+#[ignore = "needs ../shared/data (research-only corpora)"]
+fn pruned_search_equals_exhaustive_on_benchmark_segments() {
+    pruned_equals_exhaustive(&benchmark_subset(16));
+}
+
+#[test]
 fn pruned_search_equals_exhaustive_on_random_series() {
-    let mut rng = fastrand::Rng::with_seed(4);
+    let mut rng = rng(4);
     let kinds = [JointKind::Angle, JointKind::Linear];
     let clips: Vec<Clip> = (0..30)
         .map(|_| {
@@ -97,7 +135,7 @@ fn pruned_search_equals_exhaustive_on_random_series() {
 #[test]
 fn a_folder_database_labels_by_file_stem() {
     let db = load(
-        &data("cmu-demo"),
+        &bundled("cmu-demo"),
         &ReadOptions::default(),
         &["bvh".to_string()],
     )
@@ -105,7 +143,7 @@ fn a_folder_database_labels_by_file_stem() {
     assert_eq!(db.len(), 8);
     assert_eq!(db[0].label, "01_14");
     assert!(load(
-        &data("cmu-demo"),
+        &bundled("cmu-demo"),
         &ReadOptions::default(),
         &["amc".to_string()]
     )
@@ -114,7 +152,7 @@ fn a_folder_database_labels_by_file_stem() {
 
 #[test]
 fn root_velocity_of_a_walk_points_forward() {
-    let clip = morphmatch::formats::read_path(&data("cmu-demo/07_01.bvh"), &ReadOptions::default())
+    let clip = morphmatch::formats::read_path(&demo("07_01.bvh"), &ReadOptions::default())
         .unwrap();
     let v = morphmatch::metric::root_velocity(&clip, 1.0).unwrap();
     let n = v.len() as f32;

@@ -1,21 +1,14 @@
-//! `templates build` and `templates show`: packs from a manifest over the bundled clips and from
-//! MSRC-12 action points, what `show` prints, and a corrupted pack's error.
+//! `templates build`, `show` and `segments`: packs from a manifest over the bundled clips and
+//! from MSRC-12 action points (`../shared/data`), what `show` prints, a corrupted pack's error,
+//! and a manifest from the bundled mocap6 frame labels.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_morphmatch"))
-}
-
-fn shared(rel: &str) -> PathBuf {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data")).join(rel)
-}
+use crate::fixtures::{bin, bundled, shared, temp_dir};
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mm-templates-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    temp_dir("templates").join(name)
 }
 
 fn ok(out: &Output) -> String {
@@ -121,6 +114,7 @@ fn build_from_a_manifest_then_show_it() {
 }
 
 #[test]
+#[ignore = "needs ../shared/data (research-only corpora)"]
 fn build_from_msrc12_action_points_of_two_recordings() {
     let dir = shared("msrc12/data");
     let pack = tmp("msrc.mmpk");
@@ -177,6 +171,7 @@ fn build_from_msrc12_action_points_of_two_recordings() {
 }
 
 #[test]
+#[ignore = "needs ../shared/data (research-only corpora)"]
 fn build_calibrates_on_every_recording_without_its_own_templates() {
     let dir = shared("msrc12/data");
     let files = [
@@ -289,7 +284,7 @@ fn build_calibrates_on_every_recording_without_its_own_templates() {
 }
 
 #[test]
-fn a_corrupted_pack_is_a_clear_error() {
+fn a_corrupted_truncated_or_foreign_pack_exits_2_with_a_clear_error() {
     let pack = tmp("corrupt.mmpk");
     ok(&bin()
         .args(["templates", "build", "--manifest"])
@@ -341,7 +336,7 @@ fn a_corrupted_pack_is_a_clear_error() {
 }
 
 #[test]
-fn bad_arguments_are_refused() {
+fn no_input_or_a_threshold_for_an_unknown_label_exits_2() {
     let out = bin()
         .args(["templates", "build", "-o", "x.mmpk"])
         .output()
@@ -371,7 +366,7 @@ fn segments_turn_mocap6_frame_labels_into_a_manifest() {
             "--file",
             "s.csv",
         ])
-        .arg(shared("mocap6/actions_per_tstep.csv"))
+        .arg(bundled("mocap6/actions_per_tstep.csv"))
         .output()
         .unwrap();
     let text = ok(&out);

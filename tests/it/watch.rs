@@ -5,16 +5,10 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use crate::fixtures::demo;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_morphmatch"))
-}
+use crate::fixtures::{bin, demo, demo_data, temp_dir};
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mm-watch-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    temp_dir("watch").join(name)
 }
 
 /// A pack of walks, runs and jumps of the bundled clips.
@@ -113,11 +107,6 @@ fn a_bad_line_in_stdin_is_counted_and_skipped() {
     assert!(err.contains(":151:"), "the bad line's position: {err}");
 }
 
-/// The bundled demo folder.
-fn demo_data(rel: &str) -> PathBuf {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/demo")).join(rel)
-}
-
 /// `watch` on a file: the event objects printed.
 fn watch_file(pack: &Path, file: &Path, extra: &[&str]) -> Vec<serde_json::Value> {
     let out = bin()
@@ -194,7 +183,7 @@ fn watch_a_file_and_spot_it_agree() {
 }
 
 #[test]
-fn refined_features_through_watch_and_spot() {
+fn refined_features_agree_between_watch_and_spot_and_a_bad_fraction_exits_2() {
     let (dp, clip) = (demo_data("demo.mmpk"), demo("02_09.bvh"));
     let refined = spot_file_with(&dp, &clip, &["--refine", "0.25"]);
     assert!(!refined.is_empty());
@@ -587,7 +576,7 @@ fn serial_over_a_pty_with_garbage_a_disconnect_and_a_reconnect() {
 }
 
 #[test]
-fn the_demo_scores_above_its_floor() {
+fn the_demo_scores_a_macro_f1_of_at_least_0_5() {
     let out = bin().arg("--fast").output().unwrap();
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(out.status.success(), "{text}");
@@ -598,7 +587,7 @@ fn the_demo_scores_above_its_floor() {
         .unwrap()
         .parse()
         .unwrap();
-    // Measured 0.609 with the bundled pack (README, "Watching a live stream").
+    // The bundled pack's score is in the README, "Watching a live stream".
     assert!(f1 >= 0.5, "macro F1 {f1}: {text}");
 }
 

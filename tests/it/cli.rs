@@ -6,11 +6,7 @@ use crate::fixtures::{bin, bundled, demo, files_in, shared};
 
 #[test]
 fn info_reports_and_fails_with_2_on_a_bad_file() {
-    let out = bin()
-        .arg("info")
-        .arg(demo("01_14.bvh"))
-        .output()
-        .unwrap();
+    let out = bin().arg("info").arg(demo("01_14.bvh")).output().unwrap();
     assert!(out.status.success());
     let s = String::from_utf8(out.stdout).unwrap();
     assert!(

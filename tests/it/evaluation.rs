@@ -78,7 +78,10 @@ fn eval_writes_every_figure_and_one_json_object() {
         assert!((0.0..=1.0).contains(&map), "{metric}: {r}");
         assert_eq!(r["precision_at_recall"].as_array().unwrap().len(), 11);
         assert_eq!(r["pairs"], 30);
-        assert!(r["per_label"]["walk"]["query_ms"].is_number(), "{metric}: {r}");
+        assert!(
+            r["per_label"]["walk"]["query_ms"].is_number(),
+            "{metric}: {r}"
+        );
         for f in [
             format!("matrix-{metric}.png"),
             format!("matrix-{metric}.csv"),

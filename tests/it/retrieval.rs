@@ -48,8 +48,16 @@ fn bundled_segments() -> Vec<Clip> {
         ("09_01.bvh", &[(0, 149)][..], "run"),
         ("09_02.bvh", &[(0, 131)][..], "run"),
         ("02_04.bvh", &[(0, 240), (240, 480)][..], "jump"),
-        ("02_09.bvh", &[(0, 240), (240, 480), (480, 720)][..], "swordplay"),
-        ("01_14.bvh", &[(0, 240), (600, 840), (1200, 1440), (1800, 2040)][..], "climb"),
+        (
+            "02_09.bvh",
+            &[(0, 240), (240, 480), (480, 720)][..],
+            "swordplay",
+        ),
+        (
+            "01_14.bvh",
+            &[(0, 240), (600, 840), (1200, 1440), (1800, 2040)][..],
+            "climb",
+        ),
         ("06_08.bvh", &[(0, 170), (170, 340)][..], "other"),
     ] {
         for (s, e) in cuts {
@@ -152,8 +160,7 @@ fn a_folder_database_labels_by_file_stem() {
 
 #[test]
 fn root_velocity_of_a_walk_points_forward() {
-    let clip = morphmatch::formats::read_path(&demo("07_01.bvh"), &ReadOptions::default())
-        .unwrap();
+    let clip = morphmatch::formats::read_path(&demo("07_01.bvh"), &ReadOptions::default()).unwrap();
     let v = morphmatch::metric::root_velocity(&clip, 1.0).unwrap();
     let n = v.len() as f32;
     let forward = v.iter().map(|s| s[2]).sum::<f32>() / n;

@@ -2,8 +2,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use morphmatch::formats::asf_amc::{parse_asf, AmcReader};
-use morphmatch::formats::{read_stream, ReadOptions};
+use morphmatch::io::formats::asf_amc::{parse_asf, AmcReader};
+use morphmatch::io::formats::{read_stream, ReadOptions};
 
 const FALLBACK: &str =
     ":root\n order TX TY TZ RX RY RZ\n:bonedata\n begin\n  name a\n  dof rx rz\n end\n";

@@ -3,8 +3,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use morphmatch::formats::bvh::{parse_str, BvhReader};
-use morphmatch::formats::{read_stream, ReadOptions};
+use morphmatch::io::formats::bvh::{parse_str, BvhReader};
+use morphmatch::io::formats::{read_stream, ReadOptions};
 
 fuzz_target!(|data: &[u8]| {
     let streamed = BvhReader::new(data, "f", &ReadOptions::default())

@@ -3,8 +3,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use morphmatch::formats::csv::CsvReader;
-use morphmatch::formats::{read_stream, Layout, ReadOptions};
+use morphmatch::io::formats::csv::CsvReader;
+use morphmatch::io::formats::{read_stream, Layout, ReadOptions};
 
 fuzz_target!(|data: &[u8]| {
     let Some((&sel, rest)) = data.split_first() else {

@@ -715,40 +715,4 @@ mod tests {
         assert!((arc_distance(0.0, 10.0, 20.0) - 10.0).abs() < 1e-3);
         assert!((arc_distance(30.0, 10.0, 20.0) - 10.0).abs() < 1e-3);
     }
-
-    /// `cargo test -p morphmatch-core --release -- --ignored --nocapture dtw::tests::timing_probe`
-    #[test]
-    #[ignore]
-    fn timing_probe() {
-        let mut rng = crate::test_rng::Rng(7);
-        let mut next = || rng.f() * 100.0;
-        let m = FrameMetric::new(&[1.0], &[JointKind::Linear]);
-        let mut scratch = [0.0f32; 2 * 129];
-        let mut times = std::vec::Vec::new();
-        for _ in 0..400 {
-            let a: std::vec::Vec<Sample> = (0..128).map(|_| [next(), next(), next()]).collect();
-            let b: std::vec::Vec<Sample> = (0..128).map(|_| [next(), next(), next()]).collect();
-            let mut best = f64::INFINITY;
-            for _ in 0..3 {
-                let t0 = std::time::Instant::now();
-                for _ in 0..20 {
-                    core::hint::black_box(
-                        dtw(
-                            core::hint::black_box(&a),
-                            &b,
-                            &m,
-                            13,
-                            f32::INFINITY,
-                            &mut scratch,
-                        )
-                        .unwrap(),
-                    );
-                }
-                best = best.min(t0.elapsed().as_secs_f64() * 1e6 / 20.0);
-            }
-            times.push(best);
-        }
-        times.sort_by(f64::total_cmp);
-        std::println!("dtw 128x128 r=13: median {:.3} us", times[200]);
-    }
 }

@@ -1,4 +1,4 @@
-//! The firmware's inputs as `morphmatch embed` writes them (`src/commands/embed.rs` documents the
+//! The firmware's inputs as `morphmatch embed` writes them (`src/cli/commands/embed.rs` documents the
 //! layouts): `stream.bin`, the matcher settings and the recordings' frames, and `expected.bin`,
 //! the events the host's `spot` found. Little-endian fixed-size records read in place from
 //! flash: no allocation, no copy; every length is checked, a bad input is an error.

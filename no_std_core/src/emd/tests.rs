@@ -52,40 +52,6 @@ fn mass_total_is_the_rounded_f64_sum() {
 }
 
 #[test]
-#[ignore = "timing probe: cargo test --release -p morphmatch-core -- --ignored --nocapture"]
-fn timing_probe() {
-    let mut rng = Rng(7);
-    let g = Ground {
-        lambda: 1.0,
-        kind: JointKind::Linear,
-    };
-    let mut s = EmdSolver::<64>::new();
-    let sizes: std::vec::Vec<usize> = match std::env::var("EMD_PROBE_SIZES") {
-        Ok(v) => v.split(',').map(|x| x.parse().unwrap()).collect(),
-        Err(_) => std::vec![2, 4, 8, 16, 32, 64],
-    };
-    for n in sizes {
-        let mut times = std::vec::Vec::new();
-        for _ in 0..200 {
-            let a = random_set(&mut rng, n);
-            let b = random_set(&mut rng, n);
-            let reps = if std::env::var("EMD_PROBE_ONCE").is_ok() {
-                1
-            } else {
-                (2000 / (n * n)).clamp(1, 200)
-            };
-            let t0 = std::time::Instant::now();
-            for _ in 0..reps {
-                core::hint::black_box(s.emd(core::hint::black_box(&a[..n]), &b[..n], &g).unwrap());
-            }
-            times.push(t0.elapsed().as_secs_f64() * 1e6 / reps as f64);
-        }
-        times.sort_by(f64::total_cmp);
-        std::println!("n={n} median {:.3} us", times[100]);
-    }
-}
-
-#[test]
 fn both_starting_bases_reach_the_optimum() {
     let mut rng = Rng(0x6a09_e667_f3bc_c908);
     let mut s = EmdSolver::<64>::new();

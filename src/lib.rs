@@ -8,6 +8,7 @@
 //! The layers, each using only those listed before it (and the core):
 //!
 //! - [`error`]: the front-end's [`Error`](error::Error) and [`Result`](error::Result).
+//! - [`json`]: numbers as JSON text (a `f32`'s shortest decimal, seconds to the microsecond).
 //! - [`parallel`]: a parallel map and a closure run on a large stack.
 //! - [`motion`]: the clip model (joints, kinds, frames, resampling).
 //!   - [`motion::weights`]: per-joint weights of the motion distance.
@@ -50,6 +51,7 @@
 //!     - [`cli::commands::embed`]: `embed`, the firmware example's inputs.
 //!   - [`cli::bench`]: benchmark commands that print figures.
 //!   - [`cli::latency`]: `bench latency`, the live pipeline's latency.
+//!   - [`cli::soak`]: `bench soak`, the memory of an hour-long watch.
 //!   - [`cli::demo`]: the demo, run with no command.
 //!   - [`cli::tour`]: `tour`, the bundled clips compared.
 //!
@@ -58,6 +60,7 @@
 pub mod cli;
 pub mod error;
 pub mod io;
+pub mod json;
 pub mod motion;
 pub mod parallel;
 pub mod retrieval;

@@ -35,6 +35,9 @@ pub enum BenchCommand {
     Spot(SpotBenchArgs),
     /// Latency of `morphmatch watch`: a frame written into its stdin to its event line (p50, p99).
     Latency(crate::cli::latency::LatencyArgs),
+    /// Memory of an hour-long `morphmatch watch` (peak RSS after a minute and at the end), and
+    /// its events against `spot`'s.
+    Soak(crate::cli::soak::SoakArgs),
 }
 
 /// Arguments of `bench spot`.
@@ -135,6 +138,7 @@ pub fn run(cmd: BenchCommand) -> Result<u8, Error> {
         BenchCommand::Dtw(a) => dtw(&a),
         BenchCommand::Spot(a) => spot(&a),
         BenchCommand::Latency(a) => crate::cli::latency::run(&a),
+        BenchCommand::Soak(a) => crate::cli::soak::run(&a),
     }
 }
 

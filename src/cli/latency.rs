@@ -25,6 +25,7 @@ use clap::Args;
 use crate::cli::args::{ranged, Interval};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
+use crate::json;
 
 /// Arguments of `bench latency`.
 #[derive(Debug, Args)]
@@ -182,11 +183,11 @@ pub fn run(a: &LatencyArgs) -> Result<u8, Error> {
     if a.json {
         let v = serde_json::json!({
             "frames": n,
-            "rate_hz": a.rate,
+            "rate_hz": json::f64(a.rate),
             "events": lat.len(),
-            "p50_ms": ms(p50),
-            "p99_ms": ms(p99),
-            "max_ms": ms(max),
+            "p50_ms": json::round(ms(p50), 3),
+            "p99_ms": json::round(ms(p99), 3),
+            "max_ms": json::round(ms(max), 3),
             "watch_summary": watch_line,
         });
         writeln!(w, "{v}")?;

@@ -8,6 +8,7 @@ pub mod bench;
 pub mod commands;
 pub mod demo;
 pub mod latency;
+pub mod soak;
 pub mod tour;
 
 use std::io::{self, Write};

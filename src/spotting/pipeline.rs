@@ -20,10 +20,24 @@
 //!
 //! [`Source::file`] (as fast as the matcher takes it, or [`Source::realtime`] at the file's own
 //! frame rate), [`Source::stdin`] and [`Source::serial`] (see [`crate::io::serial`]: resynchronised
-//! after garbage, reopened with backoff when the port goes away). Standard input and serial
-//! ports are *live*: a line that does not parse is counted ([`Summary::bad_lines`]) and skipped,
-//! and a full frame channel drops its oldest frames ([`Summary::dropped`]). A file is not: a bad
-//! line is an error and the reader waits for the matcher, so nothing is lost.
+//! after garbage, reopened with backoff when the port goes away). Standard input, readers and
+//! serial ports are *live*: a line that does not parse is counted ([`Summary::bad_lines`]) and
+//! skipped. A file is not: a bad line is an error.
+//!
+//! # When the matcher falls behind: [`Overflow`]
+//!
+//! By default ([`Overflow::Lossless`]) the reader of a file, of standard input or of a reader
+//! waits for the matcher when the frame channel is full: nothing is lost, and a pipe's writer is
+//! held back by the pipe. [`Overflow::DropLate`] ([`WatchConfig::overflow`], `watch --drop-late`)
+//! drops the oldest queued frames instead and counts them ([`Summary::dropped`]), for sources
+//! that must never block. A serial port always drops late: a port that is not read loses bytes
+//! mid-line in its driver's buffer, which costs more than a whole frame dropped.
+//!
+//! # Memory
+//!
+//! A run's memory does not grow with the stream: the channels are bounded, the latency is a
+//! fixed-size [`LatencyHistogram`], the resampler keeps one frame, the core matcher has fixed
+//! storage, and events go to the callback as they are decided (none is kept).
 //!
 //! Every source is brought to the templates' frame rate (see `Resampler` in the source) and its
 //! times are counted from its first frame, as `morphmatch spot` does for a recording, so that
@@ -37,9 +51,9 @@
 //! - `Ok(true)`: go on. `Ok(false)`: stop cleanly; `run` returns the summary so far. `Err(e)`:
 //!   abort; `run` returns [`WatchError::Callback`]`(e)`.
 //! - A slow callback backs up the event channel; when that is full the matcher thread blocks,
-//!   then the frame channel fills. For a file the reader then blocks too, so no frame and no
-//!   event is lost; for a live source the reader drops the oldest queued frames and counts them.
-//!   Events already decided are never dropped.
+//!   then the frame channel fills. The reader then blocks too ([`Overflow::Lossless`]), so no
+//!   frame and no event is lost; with [`Overflow::DropLate`] (and on a serial port) it drops the
+//!   oldest queued frames and counts them. Events already decided are never dropped.
 //! - [`StopHandle::stop`] (from any thread, e.g. a Ctrl-C handler) ends the run like the end of
 //!   the source: the matcher releases the events it holds, they reach the callback, and `run`
 //!   returns the summary.
@@ -179,10 +193,18 @@ impl Source {
         self
     }
 
-    /// Live sources (stdin, serial) drop the oldest frames when the matcher falls behind and
-    /// skip bad lines; files block the reader and stop at a bad line.
+    /// Live sources (stdin, readers, serial) skip bad lines; files stop at a bad line.
     pub fn is_live(&self) -> bool {
         !matches!(self.input, Input::File { .. })
+    }
+
+    /// What the reader does when the matcher falls behind, given the configured policy: a serial
+    /// port always drops late (see [`Overflow`]), any other source follows `configured`.
+    pub fn overflow(&self, configured: Overflow) -> Overflow {
+        match self.input {
+            Input::Serial(_) => Overflow::DropLate,
+            _ => configured,
+        }
     }
 
     /// The input's name for messages.
@@ -193,6 +215,26 @@ impl Source {
             Input::Serial(c) => c.path.display().to_string(),
             Input::Reader(_) => "<reader>".into(),
         }
+    }
+}
+
+/// What the reader does when the frame channel is full (the matcher is behind).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Overflow {
+    /// Wait for the matcher: no frame is lost; a pipe's writer is held back by the pipe.
+    #[default]
+    Lossless,
+    /// Drop the oldest queued frames and count them ([`Summary::dropped`]): the reader never
+    /// blocks. A serial port always runs this way.
+    DropLate,
+}
+
+impl fmt::Display for Overflow {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Overflow::Lossless => "lossless",
+            Overflow::DropLate => "drop-late",
+        })
     }
 }
 
@@ -207,6 +249,8 @@ pub struct WatchConfig {
     pub frame_capacity: usize,
     /// Events the event channel holds.
     pub event_capacity: usize,
+    /// What the reader does when the frame channel is full (a serial port always drops late).
+    pub overflow: Overflow,
 }
 
 impl Default for WatchConfig {
@@ -216,6 +260,7 @@ impl Default for WatchConfig {
             threshold_scale: 1.0,
             frame_capacity: 256,
             event_capacity: 256,
+            overflow: Overflow::Lossless,
         }
     }
 }
@@ -229,8 +274,10 @@ pub struct Summary {
     pub matched: u64,
     /// Events delivered to the callback.
     pub events: u64,
-    /// Frames dropped because the frame channel was full (live sources only).
+    /// Frames dropped because the frame channel was full ([`Overflow::DropLate`] only).
     pub dropped: u64,
+    /// What the reader did when the matcher fell behind.
+    pub policy: Overflow,
     /// Lines that did not parse or were garbage, skipped (live sources only).
     pub bad_lines: u64,
     /// Times a serial port was reopened after it went away.
@@ -248,11 +295,12 @@ impl fmt::Display for Summary {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} frames, {} events, {} dropped frames, {} bad lines, {} reconnects, \
+            "{} frames, {} events, {} dropped frames (policy: {}), {} bad lines, {} reconnects, \
              {} rejected frames, latency p50 {:.3} ms p99 {:.3} ms",
             self.frames,
             self.events,
             self.dropped,
+            self.policy,
             self.bad_lines,
             self.reconnects,
             self.rejected,
@@ -377,6 +425,11 @@ impl Watcher {
         Watcher::new(pack, cfg)
     }
 
+    /// The settings.
+    pub fn config(&self) -> WatchConfig {
+        self.cfg
+    }
+
     /// The pack's frame rate.
     pub fn fps(&self) -> f64 {
         parse_pack(&self.pack, Path::new("pack")).map_or(0.0, |p| f64::from(p.fps()))
@@ -457,14 +510,14 @@ where
         let (event_tx, event_rx) = bounded::<WatchEvent>(cfg.event_capacity.max(1));
         let (header_tx, header_rx) = bounded::<Result<(), Error>>(1);
         let counters = Arc::new(Counters::default());
-        let live = source.is_live();
+        let policy = source.overflow(cfg.overflow);
         let reader = Reader {
             source,
             names,
             kinds: (0..pack.joints()).map(|j| pack.kind(j)).collect(),
             fps: f64::from(pack.fps()),
             tx: frame_tx,
-            drain: live.then(|| frame_rx.clone()),
+            drain: (policy == Overflow::DropLate).then(|| frame_rx.clone()),
             counters: Arc::clone(&counters),
             stop: Arc::clone(&self.stop.flag),
         };
@@ -583,6 +636,7 @@ where
             matched,
             events,
             dropped: counters.dropped.load(Ordering::Relaxed),
+            policy,
             bad_lines: counters.bad_lines.load(Ordering::Relaxed)
                 + serial.bad_lines.load(Ordering::Relaxed),
             reconnects: serial.reconnects.load(Ordering::Relaxed),
@@ -600,7 +654,7 @@ struct Reader {
     kinds: Vec<JointKind>,
     fps: f64,
     tx: Sender<Msg>,
-    /// Live sources: a receiver of the frame channel, to drop its oldest frame when full.
+    /// [`Overflow::DropLate`]: a receiver of the frame channel, to drop its oldest frame when full.
     drain: Option<Receiver<Msg>>,
     counters: Arc<Counters>,
     stop: Arc<AtomicBool>,
@@ -939,7 +993,8 @@ impl Reader {
         Ok(())
     }
 
-    /// Send a frame; a live source drops the oldest queued frame while the channel is full.
+    /// Send a frame: wait while the channel is full, or ([`Overflow::DropLate`]) drop the oldest
+    /// queued frame.
     /// `false`: the matcher is gone.
     fn send(&self, mut msg: Msg) -> bool {
         let Some(drain) = &self.drain else {

@@ -8,6 +8,7 @@ use morphmatch_core::error::{Capacity, StreamError};
 use morphmatch_core::matcher::{Event, Matcher, MatcherConfig, MatcherStats, Templates};
 use morphmatch_core::motion::{Feature, Instant, JointKind, Sample};
 
+use crate::json;
 use crate::motion::Clip;
 use crate::parallel::on_stack;
 
@@ -266,17 +267,18 @@ impl From<&Event<'_>> for SpotEvent {
 }
 
 impl SpotEvent {
-    /// The event as one JSON object.
+    /// The event as one JSON object (fields in docs/json.md): `f32` fields at their shortest
+    /// decimal, times to the microsecond ([`crate::json`]).
     pub fn to_json(&self) -> serde_json::Value {
         serde_json::json!({
             "template": self.template,
             "label": self.label,
-            "distance": self.distance,
-            "ratio": self.ratio,
-            "scale": self.scale,
-            "window_start_s": self.start_s,
-            "window_end_s": self.end_s,
-            "time_s": self.decided_s,
+            "distance": json::f32(self.distance),
+            "ratio": json::f32(self.ratio),
+            "scale": json::f32(self.scale),
+            "window_start_s": json::secs(self.start_s),
+            "window_end_s": json::secs(self.end_s),
+            "time_s": json::secs(self.decided_s),
         })
     }
 }

@@ -440,12 +440,67 @@ fn a_slow_callback_loses_no_event_of_a_file() {
 }
 
 #[test]
-fn a_live_source_drops_the_oldest_frames_and_counts_them() {
-    use morphmatch::spotting::pipeline::{Source, WatchEvent};
+fn a_pipe_written_as_fast_as_possible_loses_nothing() {
+    // The bundled recording written into watch's stdin at once: the reader waits for the
+    // matcher, so the events are --input FILE's and no frame is dropped.
+    let file = demo_data("recording.csv");
+    let run = |args: &[&std::ffi::OsStr], stdin: Option<&Path>| {
+        let mut child = bin()
+            .args(["watch", "--templates"])
+            .arg(demo_data("demo.mmpk"))
+            .args(args)
+            .stdin(match stdin {
+                Some(_) => Stdio::piped(),
+                None => Stdio::null(),
+            })
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let writer = stdin.map(|f| {
+            let text = std::fs::read(f).unwrap();
+            let mut w = child.stdin.take().unwrap();
+            std::thread::spawn(move || w.write_all(&text))
+        });
+        let out = child.wait_with_output().unwrap();
+        if let Some(w) = writer {
+            w.join().unwrap().unwrap();
+        }
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(out.status.success(), "{err}");
+        (String::from_utf8(out.stdout).unwrap(), err)
+    };
+    let (piped, piped_err) = run(&[], Some(&file));
+    let (direct, direct_err) = run(&["--input".as_ref(), file.as_os_str()], None);
+    let n = piped.lines().count();
+    assert!(n >= 20, "{n} events: {piped_err}");
+    assert_eq!(piped, direct);
+    for err in [&piped_err, &direct_err] {
+        assert!(
+            err.contains(&format!(
+                "4125 frames, {n} events, 0 dropped frames (policy: lossless)"
+            )),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn drop_late_drops_the_oldest_frames_of_a_live_source_and_counts_them() {
+    use morphmatch::spotting::pipeline::{Overflow, Source, WatchEvent};
     // All 1,200 frames arrive at once and the callback is slow: the matcher falls behind.
     let text = demo_text(1200);
     let mut events = 0u64;
-    let s = demo_watcher(4, 1)
+    let w = demo_watcher(4, 1);
+    let w = morphmatch::spotting::pipeline::Watcher::new(
+        std::fs::read(demo_data("demo.mmpk")).unwrap(),
+        morphmatch::spotting::pipeline::WatchConfig {
+            overflow: Overflow::DropLate,
+            ..w.config()
+        },
+    )
+    .unwrap();
+    let s = w
         .on_event(|_: &WatchEvent| -> Result<bool, std::io::Error> {
             std::thread::sleep(std::time::Duration::from_millis(50));
             events += 1;
@@ -460,9 +515,30 @@ fn a_live_source_drops_the_oldest_frames_and_counts_them() {
     assert!(s.dropped > 0, "{s}");
     assert_eq!(s.matched + s.dropped, s.frames, "{s}");
     assert_eq!(s.events, events);
+    assert_eq!(s.policy, Overflow::DropLate);
     assert!(s
         .to_string()
-        .contains(&format!("{} dropped frames", s.dropped)));
+        .contains(&format!("{} dropped frames (policy: drop-late)", s.dropped)));
+}
+
+#[test]
+fn a_slow_callback_on_a_lossless_reader_loses_no_frame() {
+    use morphmatch::spotting::pipeline::{Overflow, Source, WatchEvent};
+    // The same slow callback and small channels, the default policy: the reader waits.
+    let text = demo_text(1200);
+    let s = demo_watcher(4, 1)
+        .on_event(|_: &WatchEvent| -> Result<bool, std::io::Error> {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+            Ok(true)
+        })
+        .run(Source::reader(
+            std::io::Cursor::new(text),
+            Default::default(),
+        ))
+        .unwrap();
+    assert_eq!(s.policy, Overflow::Lossless);
+    assert_eq!((s.frames, s.matched, s.dropped), (1200, 1200, 0), "{s}");
+    assert!(s.events > 0, "{s}");
 }
 
 /// A pseudo-terminal pair whose descriptors children do not inherit (serialport opens them

@@ -32,6 +32,7 @@ use crate::cli::EXIT_OK;
 use crate::error::Error;
 use crate::io::formats::{ucr, Layout, ReadOptions};
 use crate::io::manifest;
+use crate::json;
 use crate::motion::Clip;
 use crate::retrieval::eval::Confusion;
 use crate::retrieval::metric::prepare_all;
@@ -229,16 +230,16 @@ pub fn run(a: &ClassifyArgs) -> Result<u8, Error> {
             "metric": a.metric.name(),
             "series": n,
             "length": protocol.frames,
-            "epsilon": protocol.epsilon,
-            "lambda": protocol.lambda,
-            "band": protocol.band,
+            "epsilon": json::f32(protocol.epsilon),
+            "lambda": json::f32(protocol.lambda),
+            "band": json::f32(protocol.band),
             "accuracy": confusion.accuracy(),
             "classes": confusion.classes,
             "confusion": confusion.counts,
             "computed": computed,
             "skipped": skipped,
-            "prepare_s": prepare_s,
-            "classify_s": classify_s,
+            "prepare_s": json::secs(prepare_s),
+            "classify_s": json::secs(classify_s),
         });
         writeln!(out, "{v}")?;
     } else {

@@ -20,6 +20,7 @@ use crate::cli::EXIT_OK;
 use crate::error::Error;
 use crate::io::formats::{Layout, ReadOptions};
 use crate::io::manifest;
+use crate::json;
 use crate::retrieval::eval::{self, Matrix, PrSummary, RECALL_LEVELS};
 use crate::retrieval::metric::prepare_all;
 use crate::retrieval::metric::Metric;
@@ -236,16 +237,16 @@ fn to_json(
         "labels": eval::label_order(labels),
         "protocol": {
             "frames": p.frames,
-            "band": p.band,
+            "band": json::f32(p.band),
             "us_query": p.us_query,
-            "us_max_stretch": p.us_max_stretch,
-            "epsilon": p.epsilon,
-            "lambda": p.lambda,
+            "us_max_stretch": json::f32(p.us_max_stretch),
+            "epsilon": json::f32(p.epsilon),
+            "lambda": json::f32(p.lambda),
             "unwrap": p.unwrap,
             "weighting": a.protocol.weights.as_ref().map_or_else(
                 || format!("{:?}", a.protocol.weighting.unwrap_or(crate::motion::weights::DEFAULT_WEIGHTING)).to_lowercase(),
                 |w| w.display().to_string()),
-            "root_velocity": p.root_velocity.map(|r| json!({"scale": r.scale, "weight": r.weight})),
+            "root_velocity": p.root_velocity.map(|r| json!({"scale": json::f32(r.scale), "weight": json::f32(r.weight)})),
         },
         "metrics": metrics,
     })

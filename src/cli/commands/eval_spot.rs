@@ -16,6 +16,7 @@ use morphmatch_core::matcher::Templates;
 use crate::cli::args::{matcher_config, MatchArgs, ReadArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
+use crate::json;
 use crate::spotting::calibrate::{detections, spot_all, sweep, Recording, Sweep};
 use crate::spotting::score::{quantile, read_truth, score, SpotScore};
 use crate::spotting::setup::{conform, pack_joint_names, parse_pack, read_pack_bytes};
@@ -212,16 +213,16 @@ fn report_json(
         .collect();
     serde_json::json!({
         "metric": format!("{:?}", a.matching.metric).to_lowercase(),
-        "tolerance_s": a.tolerance,
+        "tolerance_s": json::secs(a.tolerance),
         "compete": !a.matching.matcher.no_compete,
         "calibration": cal.map(|sw| serde_json::json!({
-            "factor": sw.factor,
-            "train_macro_f1": sw.points.iter().map(|(f, v)| serde_json::json!({"factor": f, "f1": v})).collect::<Vec<_>>(),
+            "factor": json::f32(sw.factor),
+            "train_macro_f1": sw.points.iter().map(|(f, v)| serde_json::json!({"factor": json::f32(*f), "f1": v})).collect::<Vec<_>>(),
         })),
         "macro": {"precision": p, "recall": r, "f1": f},
-        "latency_s": {"median": quantile(&lat, 0.5), "p90": quantile(&lat, 0.9), "n": lat.len()},
+        "latency_s": {"median": json::secs(quantile(&lat, 0.5)), "p90": json::secs(quantile(&lat, 0.9)), "n": lat.len()},
         "labels": labels,
-        "thresholds": th.iter().map(|(l, t)| serde_json::json!({"label": l, "threshold": t})).collect::<Vec<_>>(),
+        "thresholds": th.iter().map(|(l, t)| serde_json::json!({"label": l, "threshold": json::f32(*t)})).collect::<Vec<_>>(),
     })
 }
 

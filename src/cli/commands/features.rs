@@ -13,6 +13,7 @@ use crate::cli::args::{ranged, Interval, ReadArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
 use crate::io::formats::weights::read_weights_file;
+use crate::json;
 use crate::motion::weights::{self, Weighting};
 
 /// Arguments of `features`.
@@ -95,17 +96,17 @@ pub fn run(a: &FeaturesArgs) -> Result<u8, Error> {
                 serde_json::json!({
                     "name": n,
                     "kind": if *k == JointKind::Angle { "angle" } else { "linear" },
-                    "weight": w,
+                    "weight": json::f32(*w),
                     "count": f.len(),
-                    "features": f.iter().map(|f| [f.p[0], f.p[1], f.p[2], f.t, f.m]).collect::<Vec<_>>(),
+                    "features": f.iter().map(json::feature).collect::<Vec<_>>(),
                 })
             })
             .collect();
         let v = serde_json::json!({
             "file": name,
             "frames": clip.frame_count(),
-            "fps": clip.fps(),
-            "epsilon": a.epsilon,
+            "fps": json::f64(clip.fps()),
+            "epsilon": json::f32(a.epsilon),
             "key_points": total,
             "joints": joints,
         });

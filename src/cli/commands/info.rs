@@ -1,5 +1,5 @@
-//! `morphmatch info FILE...`: format, joints, channels, frames, frame rate and duration of each
-//! file; a bad file prints its error and makes the exit code 2 (the other files are still read).
+//! `morphmatch info FILE...`: format, joints, channels, frames, frame rate (at 6 significant
+//! digits: `30` for a time column in steps of 0.033333 s, `29.97`) and duration of each file; a bad file prints its error and makes the exit code 2 (the other files are still read).
 
 use std::io::{self, Write};
 use std::path::PathBuf;
@@ -9,6 +9,7 @@ use clap::Args;
 use crate::cli::args::ReadArgs;
 use crate::cli::{EXIT_ERROR, EXIT_OK};
 use crate::error::Error;
+use crate::json;
 use crate::motion::Clip;
 
 /// Arguments of `info`.
@@ -76,7 +77,7 @@ pub fn report(clip: &Clip) -> String {
     s.push_str(&format!(
         "  frames: {}\n  fps: {}{}\n  duration: {:.3} s\n",
         clip.frame_count(),
-        clip.fps(),
+        json::significant(clip.fps(), 6),
         if clip.fps_assumed() {
             " (assumed; set with --fps)"
         } else {
@@ -87,7 +88,8 @@ pub fn report(clip: &Clip) -> String {
     s
 }
 
-/// The JSON report of one clip.
+/// The JSON report of one clip (fields in docs/json.md): the frame rate as its shortest
+/// round-trip text, the duration to the microsecond.
 pub fn report_json(clip: &Clip) -> serde_json::Value {
     serde_json::json!({
         "file": clip.source,
@@ -96,9 +98,9 @@ pub fn report_json(clip: &Clip) -> serde_json::Value {
         "channels": clip.channels(),
         "translations": clip.translations().iter().map(|t| t.joint.clone()).collect::<Vec<_>>(),
         "frames": clip.frame_count(),
-        "fps": clip.fps(),
+        "fps": json::f64(clip.fps()),
         "fps_assumed": clip.fps_assumed(),
-        "duration_s": clip.duration(),
+        "duration_s": json::secs(clip.duration()),
     })
 }
 

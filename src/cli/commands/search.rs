@@ -12,6 +12,7 @@ use crate::cli::args::ProtocolArgs;
 use crate::cli::args::ReadArgs;
 use crate::cli::{EXIT_NOT_FOUND, EXIT_OK};
 use crate::error::Error;
+use crate::json;
 use crate::retrieval::metric::{prepare_all, Matcher, Metric};
 use crate::retrieval::search::{self, knn};
 
@@ -119,13 +120,13 @@ fn write_hits(
             "database_size": db.len(),
             "computed": stats.computed,
             "skipped": stats.skipped,
-            "prepare_s": prepare_s,
-            "search_s": search_s,
+            "prepare_s": json::secs(prepare_s),
+            "search_s": json::secs(search_s),
             "hits": hits.iter().enumerate().map(|(r, h)| serde_json::json!({
                 "rank": r + 1,
                 "name": db[h.index].name,
                 "label": db[h.index].label,
-                "distance": h.distance,
+                "distance": json::f32(h.distance),
             })).collect::<Vec<_>>(),
         });
         writeln!(out, "{v}")?;

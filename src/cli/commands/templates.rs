@@ -20,6 +20,7 @@ use crate::cli::EXIT_OK;
 use crate::error::Error;
 use crate::io::formats::weights::read_weights_file;
 use crate::io::manifest;
+use crate::json;
 use crate::motion::weights::{self, Weighting};
 use crate::spotting::build::{
     build, cut_around, emit, kind_name, label_runs, Built, Calibration, Example, Settings,
@@ -442,7 +443,7 @@ fn cal_json(c: &Calibration) -> serde_json::Value {
     serde_json::json!({
         "within": {"n": c.within.n, "mean": num(c.within.mean), "sd": num(c.within.sd)},
         "between": {"n": c.between.n, "min": num(c.between.min), "mean": num(c.between.mean)},
-        "threshold": c.threshold,
+        "threshold": json::f32(c.threshold),
         "overridden": c.overridden,
         "between_below": c.between_below,
         "within_above": c.within_above,
@@ -455,8 +456,8 @@ type Calibrated = (usize, (Sweep, Sweep));
 
 fn sweep_json(sw: &Sweep) -> serde_json::Value {
     serde_json::json!({
-        "factor": sw.factor,
-        "macro_f1": sw.points.iter().map(|(f, v)| serde_json::json!({"factor": f, "f1": v})).collect::<Vec<_>>(),
+        "factor": json::f32(sw.factor),
+        "macro_f1": sw.points.iter().map(|(f, v)| serde_json::json!({"factor": json::f32(*f), "f1": v})).collect::<Vec<_>>(),
     })
 }
 
@@ -468,9 +469,9 @@ fn build_json(b: &Built, s: &Settings, path: &Path, cal: Option<&Calibrated>) ->
         "pack": path.display().to_string(),
         "bytes": b.bytes.len(),
         "examples": b.examples,
-        "fps": b.fps,
-        "epsilon": s.epsilon,
-        "lambda": s.lambda,
+        "fps": json::f32(b.fps),
+        "epsilon": json::f32(s.epsilon),
+        "lambda": json::f32(s.lambda),
         "k": s.k,
         "spring_metric": "spring",
         "templates": b.templates.iter().enumerate().map(|(i, t)| serde_json::json!({
@@ -479,8 +480,8 @@ fn build_json(b: &Built, s: &Settings, path: &Path, cal: Option<&Calibrated>) ->
             "label_examples": t.label_examples,
             "frames": t.frames,
             "key_points": t.key_points.iter().sum::<usize>(),
-            "pack_threshold": b.set.templates[i].threshold,
-            "pack_spring_threshold": b.set.templates[i].spring_threshold,
+            "pack_threshold": json::f32(b.set.templates[i].threshold),
+            "pack_spring_threshold": json::f32(b.set.templates[i].spring_threshold),
             "emd": cal_json(&t.emd),
             "spring": cal_json(&t.spring),
         })).collect::<Vec<_>>(),
@@ -626,15 +627,15 @@ fn run_show(a: &ShowArgs) -> Result<u8, Error> {
             .map(|t| {
                 let mut v = serde_json::json!({
                     "label": t.label(),
-                    "threshold": t.threshold(),
-                    "spring_threshold": t.spring_threshold(),
+                    "threshold": json::f32(t.threshold()),
+                    "spring_threshold": json::f32(t.spring_threshold()),
                     "frames": t.frames(),
                     "key_points": (0..pack.joints()).map(|j| t.key_points(j).unwrap_or(0)).collect::<Vec<_>>(),
                     "spring_frames": t.spring_frames(),
                 });
                 if a.features {
                     v["features"] = (0..pack.joints())
-                        .map(|j| feats(&t, j).iter().map(|f| [f.p[0], f.p[1], f.p[2], f.t, f.m]).collect::<Vec<_>>())
+                        .map(|j| feats(&t, j).iter().map(json::feature).collect::<Vec<_>>())
                         .collect::<Vec<_>>()
                         .into();
                 }
@@ -645,11 +646,11 @@ fn run_show(a: &ShowArgs) -> Result<u8, Error> {
             "pack": name,
             "bytes": bytes.len(),
             "version": morphmatch_core::pack::VERSION,
-            "lambda": pack.lambda(),
-            "epsilon": pack.epsilon(),
-            "fps": pack.fps(),
+            "lambda": json::f32(pack.lambda()),
+            "epsilon": json::f32(pack.epsilon()),
+            "fps": json::f32(pack.fps()),
             "joints": joints.iter().map(|j| serde_json::json!({
-                "name": j.name, "kind": kind_name(j.kind), "weight": j.weight,
+                "name": j.name, "kind": kind_name(j.kind), "weight": json::f32(j.weight),
             })).collect::<Vec<_>>(),
             "templates": templates,
         });

@@ -1,13 +1,15 @@
-//! `morphmatch watch --templates PACK [--input FILE|- [--realtime] | --serial PATH --baud N]
-//! [--exec 'PROGRAM ARGS'] [--quiet]`: spot gestures in a live stream through
+//! `morphmatch watch --templates PACK [--input FILE|- [--realtime] [--drop-late] | --serial PATH
+//! --baud N] [--exec 'PROGRAM ARGS'] [--quiet]`: spot gestures in a live stream through
 //! [`crate::spotting::pipeline`]; one JSON line per event on stdout, flushed at once, and a summary on
-//! stderr at the end of the input or on Ctrl-C.
+//! stderr at the end of the input or on Ctrl-C (with the policy that ran: `lossless` or
+//! `drop-late`, see [`crate::spotting::pipeline::Overflow`]).
 //!
 //! `--exec` starts a process per event (program and arguments split on whitespace, no shell)
 //! with the event in its environment: `MORPHMATCH_LABEL`, `MORPHMATCH_DISTANCE`,
 //! `MORPHMATCH_RATIO`, `MORPHMATCH_SCALE`, `MORPHMATCH_TIME` (seconds), `MORPHMATCH_WINDOW_START`,
 //! `MORPHMATCH_WINDOW_END` (seconds), `MORPHMATCH_TEMPLATE` (index) and `MORPHMATCH_FRAME` (the
-//! input frame that released the event).
+//! input frame that released the event). Finished processes are reaped at each event, the rest at
+//! the end of the run, so a long watch keeps only the processes still running.
 
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -18,7 +20,7 @@ use clap::Args;
 use crate::cli::args::{matcher_config, MatchArgs, ReadArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
-use crate::spotting::pipeline::{Source, WatchConfig, WatchError, WatchEvent, Watcher};
+use crate::spotting::pipeline::{Overflow, Source, WatchConfig, WatchError, WatchEvent, Watcher};
 use crate::spotting::setup::{parse_pack, read_pack_bytes};
 
 /// Arguments of `watch`.
@@ -30,9 +32,10 @@ pub struct WatchArgs {
 
     /// The stream: a file, or `-` for standard input (live, the default).
     ///
-    /// A file is read as fast as the matcher takes it and nothing is dropped; standard input is
-    /// read line by line as lines arrive, a line that does not parse is counted and skipped, and
-    /// when the matcher falls behind the oldest queued frames are dropped and counted.
+    /// A file is read as fast as the matcher takes it; standard input is read line by line as
+    /// lines arrive, and a line that does not parse is counted and skipped. Neither loses a
+    /// frame: when the matcher falls behind the reader waits for it (a pipe's writer is then held
+    /// back by the pipe), unless --drop-late.
     #[arg(long, value_name = "FILE", default_value = "-")]
     pub input: PathBuf,
 
@@ -42,6 +45,10 @@ pub struct WatchArgs {
     /// counted as bad lines and skipped to the next line; when the port goes away (an unplugged
     /// USB adapter) it is reopened with backoff (50 ms doubling to 2 s) and counted as a
     /// reconnect. A header line repeated after a board reset is skipped.
+    ///
+    /// A port is read as lines arrive even when the matcher falls behind (the oldest queued
+    /// frames are then dropped and counted, as --drop-late does): a port that is not read loses
+    /// bytes mid-line.
     #[arg(long, value_name = "PATH", conflicts_with_all = ["input", "realtime"])]
     pub serial: Option<PathBuf>,
 
@@ -54,6 +61,14 @@ pub struct WatchArgs {
     /// fast as possible.
     #[arg(long)]
     pub realtime: bool,
+
+    /// When the matcher falls behind, drop the oldest queued frames (counted in the summary)
+    /// instead of waiting for it.
+    ///
+    /// For a source that must never block (a writer that cannot be held back). Without it a
+    /// file or standard input loses no frame. A serial port always drops late.
+    #[arg(long)]
+    pub drop_late: bool,
 
     /// Start PROGRAM with ARGS for each event (split on whitespace, no shell).
     ///
@@ -134,6 +149,11 @@ pub fn run(a: &WatchArgs) -> Result<u8, Error> {
     let cfg = WatchConfig {
         matcher: matcher_config(&a.matching, fps)?,
         threshold_scale: a.matching.threshold_scale,
+        overflow: if a.drop_late {
+            Overflow::DropLate
+        } else {
+            Overflow::Lossless
+        },
         ..WatchConfig::default()
     };
     let watcher = Watcher::new(bytes, cfg)?;

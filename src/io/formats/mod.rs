@@ -476,10 +476,13 @@ pub fn open_stream(path: &Path, opts: &ReadOptions) -> Result<Box<dyn MotionStre
         })?;
         String::from_utf8_lossy(&buf[..buf.len().min(256)]).into_owned()
     };
+    if path != Path::new("-") && is_skeleton(path, &head) {
+        return Err(skeleton_given(path));
+    }
     Ok(match detect(path, &head, opts) {
         Format::Bvh => Box::new(bvh::BvhReader::new(reader, &name, opts)?),
         Format::Amc => {
-            let asf = find_skeleton(path, opts)?;
+            let asf = find_skeleton(path, &head, opts)?;
             let asf_name = display_name(&asf);
             let mut text = String::new();
             File::open(&asf)
@@ -495,8 +498,76 @@ pub fn open_stream(path: &Path, opts: &ReadOptions) -> Result<Box<dyn MotionStre
     })
 }
 
+/// Whether a file is an ASF skeleton (by its extension, or a `:version`, `:units`, `:root` or
+/// `:bonedata` keyword line in its first bytes, which an AMC file has none of).
+fn is_skeleton(path: &Path, head: &str) -> bool {
+    let ext = path.extension().and_then(|e| e.to_str());
+    if ext.is_some_and(|e| e.eq_ignore_ascii_case("asf")) {
+        return true;
+    }
+    if ext.is_some_and(|e| e.eq_ignore_ascii_case("amc")) {
+        return false;
+    }
+    head.lines().map(str::trim_start).any(|l| {
+        [":version", ":units", ":root", ":bonedata"]
+            .iter()
+            .any(|k| l.starts_with(k))
+    })
+}
+
+/// The files beside `path` with extension `ext` (any case), sorted.
+fn beside(path: &Path, ext: &str) -> Vec<PathBuf> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    p.extension()
+                        .and_then(|e| e.to_str())
+                        .is_some_and(|e| e.eq_ignore_ascii_case(ext))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    found.sort();
+    found
+}
+
+/// The error for an ASF skeleton given where motion is expected: it names the AMC motion files
+/// beside it (the first few), or asks for one.
+fn skeleton_given(path: &Path) -> FormatError {
+    let amcs = beside(path, "amc");
+    let names: Vec<String> = amcs.iter().take(4).map(|p| display_name(p)).collect();
+    let what = match amcs.len() {
+        0 => "give its AMC motion file (the skeleton is found beside it, or given with --skeleton)"
+            .to_string(),
+        1 => format!("give its AMC motion file: {}", names[0]),
+        n if n <= 4 => format!("give one of its AMC motion files: {}", names.join(", ")),
+        n => format!(
+            "give one of its AMC motion files: {} and {} more",
+            names.join(", "),
+            n - 4
+        ),
+    };
+    FormatError::invalid(
+        &display_name(path),
+        format!("this is an ASF skeleton, not motion: {what}"),
+    )
+}
+
+/// The skeleton an AMC file's header names (`#!OML:ASF path` on its first line), if any.
+fn named_skeleton(head: &str) -> Option<&str> {
+    let first = head.lines().next()?.trim_start_matches('\u{feff}');
+    let named = first.strip_prefix("#!OML:ASF")?.trim();
+    (!named.is_empty()).then_some(named)
+}
+
 /// The ASF skeleton of an AMC file: the option, or the only `.asf` beside it.
-fn find_skeleton(amc: &Path, opts: &ReadOptions) -> Result<PathBuf, FormatError> {
+fn find_skeleton(amc: &Path, head: &str, opts: &ReadOptions) -> Result<PathBuf, FormatError> {
     if let Some(s) = &opts.skeleton {
         return Ok(s.clone());
     }
@@ -522,7 +593,15 @@ fn find_skeleton(amc: &Path, opts: &ReadOptions) -> Result<PathBuf, FormatError>
         1 => Ok(found.remove(0)),
         0 => Err(FormatError::invalid(
             &name,
-            "no .asf skeleton beside this AMC file: give one with --skeleton",
+            match named_skeleton(head) {
+                Some(n) => format!(
+                    "no .asf skeleton beside this AMC file; its header names {n}: give that \
+                     skeleton with --skeleton, or put it beside the AMC"
+                ),
+                None => "no .asf skeleton beside this AMC file: give the ASF it was recorded \
+                         with (--skeleton)"
+                    .to_string(),
+            },
         )),
         _ => Err(FormatError::invalid(
             &name,
@@ -714,5 +793,62 @@ mod tests {
             ..o
         };
         assert_eq!(detect(Path::new("a.bvh"), "", &k), Format::Csv);
+    }
+
+    #[test]
+    fn an_asf_given_for_motion_names_the_amc_beside_it() {
+        let dir = std::env::temp_dir().join(format!("mm-asf-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let asf = dir.join("walk.asf");
+        std::fs::write(&asf, ":version 1.10\n:name VICON\n").unwrap();
+        let e = open_stream(&asf, &ReadOptions::default()).err().unwrap();
+        assert!(
+            e.to_string()
+                .contains("an ASF skeleton, not motion: give its AMC motion file ("),
+            "{e}"
+        );
+        std::fs::write(dir.join("walk_01.amc"), ":FULLY-SPECIFIED\n").unwrap();
+        let e = open_stream(&asf, &ReadOptions::default()).err().unwrap();
+        let amc = dir.join("walk_01.amc").display().to_string();
+        assert!(
+            e.to_string()
+                .contains(&format!("give its AMC motion file: {amc}")),
+            "{e}"
+        );
+        // Found by its keywords under another name.
+        let renamed = dir.join("skeleton.txt");
+        std::fs::write(&renamed, "# ASF\n:version 1.10\n:units\n").unwrap();
+        assert!(open_stream(&renamed, &ReadOptions::default())
+            .err()
+            .unwrap()
+            .to_string()
+            .contains("not motion"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn an_amc_without_its_skeleton_names_the_one_its_header_names() {
+        let dir = std::env::temp_dir().join(format!("mm-amc-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let amc = dir.join("07_01.amc");
+        std::fs::write(
+            &amc,
+            "#!OML:ASF F:\\VICON\\07.ASF\n:FULLY-SPECIFIED\n:DEGREES\n1\n",
+        )
+        .unwrap();
+        let e = open_stream(&amc, &ReadOptions::default()).err().unwrap();
+        assert!(
+            e.to_string().contains(
+                "no .asf skeleton beside this AMC file; its header names F:\\VICON\\07.ASF"
+            ),
+            "{e}"
+        );
+        std::fs::write(&amc, ":FULLY-SPECIFIED\n1\n").unwrap();
+        let e = open_stream(&amc, &ReadOptions::default()).err().unwrap();
+        assert!(
+            e.to_string().contains("give the ASF it was recorded with"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -9,8 +9,11 @@
 //! the peak after the first minute and at the end, and their difference (a `watch` whose memory
 //! grows with the stream shows it there; the target is at most 1 MiB), the frames, the wall time.
 //!
-//! It then writes the same stream into `spot --json --input -` and compares the event lines
-//! (`watch`'s without its `frame` field) one by one, and checks the summary's 0 dropped frames.
+//! It then writes the same stream into `spot --json -` and compares the event lines (`watch`'s
+//! without its `frame` field) one by one, times within a microsecond (`spot` counts a file's
+//! frames at its mean rate, `watch` at their own times), and checks the summary's 0 dropped
+//! frames. The exit code is 2 when the events differ, a frame was dropped, or the peak grew by
+//! more than 1 MiB.
 //! Linux only (it reads `/proc`).
 
 use std::io::{self, BufReader, Read, Write};
@@ -154,6 +157,22 @@ fn events(text: &str) -> Result<Vec<serde_json::Value>, Error> {
         .collect()
 }
 
+/// Whether two events are the same: every field equal, times within a microsecond. `spot` counts
+/// a file's frames at its mean rate (`i / fps`), `watch` at their own times brought to the pack's
+/// rate; over a long stream of times rounded to the microsecond the two clocks can round a time
+/// to neighbouring microseconds.
+fn same_event(a: &serde_json::Value, b: &serde_json::Value) -> bool {
+    let (Some(x), Some(y)) = (a.as_object(), b.as_object()) else {
+        return a == b;
+    };
+    x.len() == y.len()
+        && x.iter().all(|(k, v)| match (k.ends_with("_s"), v.as_f64(), y.get(k)) {
+            (true, Some(t), Some(u)) => u.as_f64().is_some_and(|u| (t - u).abs() <= 1.5e-6),
+            (_, _, Some(u)) => v == u,
+            _ => false,
+        })
+}
+
 /// Run `bench soak`.
 ///
 /// # Errors
@@ -263,12 +282,15 @@ pub fn run(a: &SoakArgs) -> Result<u8, Error> {
         }
         Some(events(&out)?)
     };
-    let same = spot.as_ref().map(|s| *s == watch_events);
     let first_difference = spot.as_ref().and_then(|s| {
         s.iter()
             .zip(&watch_events)
-            .position(|(x, y)| x != y)
+            .position(|(x, y)| !same_event(x, y))
             .or((s.len() != watch_events.len()).then(|| s.len().min(watch_events.len())))
+    });
+    let same = spot.as_ref().map(|_| first_difference.is_none());
+    let off_by_a_microsecond = spot.as_ref().map_or(0, |s| {
+        s.iter().zip(&watch_events).filter(|(x, y)| x != y).count()
     });
     let no_drop = summary.contains(" 0 dropped frames");
 
@@ -283,6 +305,7 @@ pub fn run(a: &SoakArgs) -> Result<u8, Error> {
             "watch_events": watch_events.len(),
             "spot_events": spot.as_ref().map(Vec::len),
             "events_equal": same,
+            "events_a_microsecond_apart": off_by_a_microsecond,
             "watch_summary": summary,
         });
         writeln!(w, "{v}")?;
@@ -311,7 +334,7 @@ pub fn run(a: &SoakArgs) -> Result<u8, Error> {
             (None, _) => writeln!(w, "events: watch {} (spot not run)", watch_events.len())?,
             (Some(s), None) => writeln!(
                 w,
-                "events: watch {}, spot {}: equal",
+                "events: watch {}, spot {}: equal ({off_by_a_microsecond} with a time 1 µs apart)",
                 watch_events.len(),
                 s.len()
             )?,

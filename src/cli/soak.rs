@@ -166,11 +166,12 @@ fn same_event(a: &serde_json::Value, b: &serde_json::Value) -> bool {
         return a == b;
     };
     x.len() == y.len()
-        && x.iter().all(|(k, v)| match (k.ends_with("_s"), v.as_f64(), y.get(k)) {
-            (true, Some(t), Some(u)) => u.as_f64().is_some_and(|u| (t - u).abs() <= 1.5e-6),
-            (_, _, Some(u)) => v == u,
-            _ => false,
-        })
+        && x.iter()
+            .all(|(k, v)| match (k.ends_with("_s"), v.as_f64(), y.get(k)) {
+                (true, Some(t), Some(u)) => u.as_f64().is_some_and(|u| (t - u).abs() <= 1.5e-6),
+                (_, _, Some(u)) => v == u,
+                _ => false,
+            })
 }
 
 /// Run `bench soak`.

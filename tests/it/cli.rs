@@ -130,3 +130,62 @@ fn a_weights_file_overrides_joint_weights_and_a_bad_name_is_refused() {
     assert_eq!(out.status.code(), Some(2));
     std::fs::remove_file(&w).unwrap();
 }
+
+#[test]
+fn info_rounds_the_rate_for_people_and_json_keeps_it() {
+    // The recording's time column is in steps of 0.008333 s: a mean rate of 119.99999883...
+    let rec = crate::fixtures::demo_data("recording.csv");
+    let out = bin().arg("info").arg(&rec).output().unwrap();
+    let s = String::from_utf8(out.stdout).unwrap();
+    assert!(s.contains("  fps: 120\n"), "{s}");
+    let out = bin().args(["info", "--json"]).arg(&rec).output().unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let fps = v["fps"].as_f64().unwrap();
+    assert!((fps - 120.0).abs() < 1e-5 && fps != 120.0, "{v}");
+    assert_eq!(v["duration_s"].to_string(), "34.375");
+}
+
+#[test]
+fn event_json_numbers_are_the_shortest_text_of_their_value() {
+    let out = bin()
+        .args(["spot", "--json", "--templates"])
+        .arg(crate::fixtures::demo_data("demo.mmpk"))
+        .arg(crate::fixtures::demo_data("recording.csv"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.lines().count() >= 20, "{text}");
+    for line in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        for k in ["distance", "ratio", "scale"] {
+            // The f32's own shortest decimal: it reads back to the same f32, and no shorter
+            // text does.
+            let t = v[k].to_string();
+            let x: f32 = t.parse().unwrap();
+            assert_eq!(t.trim_end_matches(".0"), x.to_string(), "{k} in {line}");
+        }
+        for k in ["window_start_s", "window_end_s", "time_s"] {
+            let t = v[k].to_string();
+            let decimals = t.split_once('.').map_or(0, |(_, d)| d.len());
+            assert!(decimals <= 6, "{k} in {line}");
+        }
+    }
+    assert!(text.contains("\"scale\":0.8,"), "{text}");
+}
+
+#[test]
+fn an_asf_given_as_motion_names_its_amc() {
+    let out = bin()
+        .arg("info")
+        .arg(bundled("asf-amc/cmu-walk/walk.asf"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let e = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        e.contains("walk.asf: this is an ASF skeleton, not motion: give its AMC motion file: ")
+            && e.contains("walk_01.amc"),
+        "{e}"
+    );
+}

@@ -20,6 +20,7 @@ use clap::Args;
 use crate::cli::args::{matcher_config, MatchArgs, ReadArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
+use crate::json;
 use crate::spotting::pipeline::{Overflow, Source, WatchConfig, WatchError, WatchEvent, Watcher};
 use crate::spotting::setup::{parse_pack, read_pack_bytes};
 
@@ -104,7 +105,7 @@ fn command_line(s: &str) -> Result<ExecLine, String> {
     Ok(ExecLine(words))
 }
 
-/// Start `argv` for `e`, with the event in its environment.
+/// Start `argv` for `e`, with the event in its environment (numbers as in the event line).
 fn spawn(argv: &[String], e: &WatchEvent) -> Result<Child, Error> {
     Command::new(&argv[0])
         .args(&argv[1..])
@@ -112,9 +113,9 @@ fn spawn(argv: &[String], e: &WatchEvent) -> Result<Child, Error> {
         .env("MORPHMATCH_DISTANCE", e.distance.to_string())
         .env("MORPHMATCH_RATIO", e.ratio.to_string())
         .env("MORPHMATCH_SCALE", e.scale.to_string())
-        .env("MORPHMATCH_TIME", e.decided_s.to_string())
-        .env("MORPHMATCH_WINDOW_START", e.start_s.to_string())
-        .env("MORPHMATCH_WINDOW_END", e.end_s.to_string())
+        .env("MORPHMATCH_TIME", json::secs(e.decided_s).to_string())
+        .env("MORPHMATCH_WINDOW_START", json::secs(e.start_s).to_string())
+        .env("MORPHMATCH_WINDOW_END", json::secs(e.end_s).to_string())
         .env("MORPHMATCH_TEMPLATE", e.template.to_string())
         .env("MORPHMATCH_FRAME", e.frame.to_string())
         .stdin(Stdio::null())

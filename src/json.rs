@@ -2,7 +2,7 @@
 //!
 //! `serde_json` writes an `f64` as its shortest round-trip decimal, but a `f32` put into a
 //! [`Value`] is widened to `f64` first, and its widened value prints with all its binary digits
-//! (`0.800000011920929` for `0.8f32`). [`f32`] goes through the `f32`'s own shortest decimal
+//! (`0.800000011920929` for `0.8f32`). [`f32`](fn@f32) goes through the `f32`'s own shortest decimal
 //! instead, so `0.8f32` prints `0.8` and reads back (as an `f32`) to the same value. Times are
 //! counted in microseconds by the core's clock ([`morphmatch_core::motion::Instant`]); [`secs`]
 //! rounds seconds to the microsecond, so `3.458333` prints instead of `3.4583329999999997`.
@@ -24,12 +24,12 @@ pub fn f32(x: f32) -> Value {
     serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number)
 }
 
-/// Each `f32` of a slice as [`f32`] does.
+/// Each `f32` of a slice as [`f32`](fn@f32) does.
 pub fn f32s(xs: &[f32]) -> Value {
     Value::Array(xs.iter().map(|&x| f32(x)).collect())
 }
 
-/// A key point feature (`[x, y, z, t, m]`, each as [`f32`] does).
+/// A key point feature (`[x, y, z, t, m]`, each as [`f32`](fn@f32) does).
 pub fn feature(f: &morphmatch_core::motion::Feature) -> Value {
     f32s(&[f.p[0], f.p[1], f.p[2], f.t, f.m])
 }
@@ -58,7 +58,7 @@ pub fn f64(x: f64) -> Value {
 }
 
 /// A rate or a ratio for people: `x` at `digits` significant digits, trailing zeros dropped
-/// (`30.00003` at 7, `30` at 6 for `30.000030000030002`).
+/// (`30.00003` at 7, `30` at 6 for `30.00003000003`).
 pub fn significant(x: f64, digits: usize) -> String {
     if !x.is_finite() || x == 0.0 {
         return x.to_string();
@@ -94,19 +94,20 @@ mod tests {
 
     #[test]
     fn secs_rounds_to_the_microsecond() {
-        assert_eq!(secs(3.458_332_999_999_999_7).to_string(), "3.458333");
+        assert_eq!(secs(3.458_333 - 3e-16).to_string(), "3.458333");
+        assert_eq!(secs(3.458_333 + 4e-10).to_string(), "3.458333");
         assert_eq!(secs(0.0).to_string(), "0.0");
         assert_eq!(secs(12.5).to_string(), "12.5");
         assert_eq!(secs(f64::NAN), Value::Null);
-        let t = 415_000_001u64 as f64 / 1e6;
+        let t = 415_000_001_f64 / 1e6;
         assert_eq!(secs(t).to_string(), "415.000001");
     }
 
     #[test]
     fn significant_digits_for_people() {
-        assert_eq!(significant(30.000_030_000_030_002, 6), "30");
-        assert_eq!(significant(30.000_030_000_030_002, 7), "30.00003");
-        assert_eq!(significant(119.880_119_88, 6), "119.88");
+        assert_eq!(significant(30.0 + 3e-5, 6), "30");
+        assert_eq!(significant(30.0 + 3e-5, 7), "30.00003");
+        assert_eq!(significant(119.880_12, 6), "119.88");
         assert_eq!(significant(0.0, 6), "0");
     }
 }

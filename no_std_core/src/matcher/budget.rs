@@ -13,6 +13,7 @@ use crate::error::StreamError;
 use crate::motion::Instant;
 
 use super::event::Event;
+use super::observer::{Evaluated, Observer, Outcome};
 use super::state::Matcher;
 use super::templates::Templates;
 use super::window::NO_WINDOW;
@@ -73,14 +74,15 @@ impl<
     /// template whose windows are done (decided at `frame`, `time`).
     ///
     /// `live`: frames are still coming, so a boundary more than a hop late gives way to the next
-    /// (at the end of the stream every queued one is finished).
-    pub(super) fn evaluate(
+    /// (at the end of the stream every queued one is finished). Windows' outcomes go to `obs`.
+    pub(super) fn evaluate<O: Observer>(
         &mut self,
         frame: u64,
         time: Instant,
         left: &mut u32,
         live: bool,
         found: &mut heapless::Vec<Event<'t>, K>,
+        obs: &mut O,
     ) -> Result<(), StreamError> {
         let count = self.templates.count();
         loop {
@@ -88,7 +90,7 @@ impl<
                 // Too late: the rest of this evaluation is dropped, its templates not decided
                 // yet keep their curves without this sample.
                 self.pending = [0; K];
-                self.active = None;
+                self.drop_active(obs);
                 self.pop();
                 self.stats.dropped_evaluations += 1;
             }
@@ -130,7 +132,7 @@ impl<
             let due: [bool; K] =
                 core::array::from_fn(|k| self.pending[k] != 0 || active == Some(k));
             self.win_at = None;
-            if let Err(e) = self.distances(end, left) {
+            if let Err(e) = self.distances(end, left, obs) {
                 // The evaluation is lost, as a frame is; the next one starts afresh.
                 self.pending = [0; K];
                 self.active = None;
@@ -150,6 +152,21 @@ impl<
             if active.is_some() || self.pending[..count].iter().any(|&p| p != 0) {
                 // The budget stopped it.
                 return Ok(());
+            }
+        }
+    }
+
+    /// Drop the joint sum under way, if any, telling `obs`.
+    fn drop_active<O: Observer>(&mut self, obs: &mut O) {
+        if let Some(a) = self.active.take() {
+            if O::LISTENS {
+                obs.evaluated(&Evaluated {
+                    template: a.k,
+                    window_start: a.window.start,
+                    window_end: a.window.end,
+                    scale: a.window.scale,
+                    outcome: Outcome::Dropped,
+                });
             }
         }
     }

@@ -11,6 +11,7 @@ use crate::error::StreamError;
 use crate::motion::Feature;
 
 use super::budget::TEMPLATE_WORK;
+use super::observer::{Evaluated, Observer, Outcome};
 use super::state::Matcher;
 use super::templates::Templates;
 use super::window::{window_frames, Scan, Window};
@@ -47,12 +48,18 @@ impl<
     /// Per window the steps are: the motion gate ([`Self::passes_gate`]), the window's
     /// features and centroids, the centroid bounds ([`Self::centroid_bounds`]), the template's
     /// features, the time bounds ([`Self::time_bounds`]) and the joint sum of EMDs
-    /// ([`Self::emd_step`]); a step that rules the template out skips the rest.
-    pub(super) fn distances(&mut self, end: u64, left: &mut u32) -> Result<(), StreamError> {
+    /// ([`Self::emd_step`]); a step that rules the template out skips the rest. Each window's
+    /// outcome is told to `obs`.
+    pub(super) fn distances<O: Observer>(
+        &mut self,
+        end: u64,
+        left: &mut u32,
+        obs: &mut O,
+    ) -> Result<(), StreamError> {
         let templates = self.templates;
         let count = templates.count();
         // First the window the budget stopped last frame.
-        if !self.advance(left)? {
+        if !self.advance(left, obs)? {
             return Ok(());
         }
         let mut scan = Scan {
@@ -83,6 +90,7 @@ impl<
                 if let Some(g) = self.cfg.motion_gate {
                     if !self.passes_gate(k, g, start, end, &mut scan, left)? {
                         self.stats.gated += 1;
+                        self.report(obs, k, start, end, s, Outcome::Gated);
                         continue;
                     }
                 }
@@ -97,16 +105,20 @@ impl<
                 let bound = crate::float::min(templates.threshold(k), self.best[k].0);
                 // Per joint bounds, kept for the distance's own abandoning (no second pass).
                 let mut lower = [0.0f32; J];
-                if self.centroid_bounds(k, bound, &mut lower, left) > bound {
+                let centroid = self.centroid_bounds(k, bound, &mut lower, left);
+                if centroid > bound {
                     self.stats.abandoned += 1;
+                    self.report(obs, k, start, end, s, above(centroid));
                     continue;
                 }
                 self.load_template(k)?;
                 *left = left.saturating_sub(
                     TEMPLATE_WORK * self.tpl_len[..self.joints].iter().sum::<usize>() as u32,
                 );
-                if self.time_bounds(k, bound, &mut lower) > bound {
+                let time = self.time_bounds(k, bound, &mut lower);
+                if time > bound {
                     self.stats.abandoned += 1;
+                    self.report(obs, k, start, end, s, above(time));
                     continue;
                 }
                 let window = Window {
@@ -114,7 +126,7 @@ impl<
                     end: self.time_of(end),
                     scale: s,
                 };
-                if !self.emd_step(k, window, bound, lower, left)? {
+                if !self.emd_step(k, window, bound, lower, left, obs)? {
                     return Ok(());
                 }
             }
@@ -125,13 +137,14 @@ impl<
     /// The EMD step of template `k` on `window`: the joint sum of EMDs abandoning over `bound`
     /// with the joints' `lower` bounds, started and stepped while the frame's work lasts.
     /// `false` when the budget stopped it (it is then `active`, to resume next frame).
-    pub(super) fn emd_step(
+    pub(super) fn emd_step<O: Observer>(
         &mut self,
         k: usize,
         window: Window,
         bound: f32,
         lower: [f32; J],
         left: &mut u32,
+        obs: &mut O,
     ) -> Result<bool, StreamError> {
         let n = self.joints;
         let win: [&[Feature]; J] = core::array::from_fn(|j| &self.win[j][..self.win_len[j]]);
@@ -147,7 +160,7 @@ impl<
         .map_err(StreamError::Distance)?;
         match started {
             Err(d) => {
-                self.settle(k, d, window);
+                self.settle(k, d, window, obs);
                 Ok(true)
             }
             Ok(sum) => {
@@ -157,14 +170,18 @@ impl<
                     sum,
                     lower,
                 });
-                self.advance(left)
+                self.advance(left, obs)
             }
         }
     }
 
     /// Step the active joint sum while the frame's work lasts (`left`, taken off as it is
     /// done): `true` when it finished (or there was none), `false` when the budget stopped it.
-    pub(super) fn advance(&mut self, left: &mut u32) -> Result<bool, StreamError> {
+    pub(super) fn advance<O: Observer>(
+        &mut self,
+        left: &mut u32,
+        obs: &mut O,
+    ) -> Result<bool, StreamError> {
         let Some(mut a) = self.active.take() else {
             return Ok(true);
         };
@@ -192,7 +209,7 @@ impl<
         self.stats.emd_work += u64::from(before - *left);
         match step {
             Some(d) => {
-                self.settle(a.k, d, a.window);
+                self.settle(a.k, d, a.window, obs);
                 Ok(true)
             }
             None => {
@@ -204,11 +221,53 @@ impl<
     }
 
     /// Template `k`'s window `window` came out at `d`: keep it if it is the best so far.
-    pub(super) fn settle(&mut self, k: usize, d: Distance, window: Window) {
-        match d {
-            Distance::Exact(d) if d < self.best[k].0 => self.best[k] = (d, window),
-            Distance::Exact(_) => {}
-            Distance::Abandoned { .. } => self.stats.abandoned += 1,
+    pub(super) fn settle<O: Observer>(&mut self, k: usize, d: Distance, window: Window, obs: &mut O) {
+        let outcome = match d {
+            Distance::Exact(d) => {
+                if d < self.best[k].0 {
+                    self.best[k] = (d, window);
+                }
+                Outcome::Distance(d)
+            }
+            Distance::Abandoned { lower_bound } => {
+                self.stats.abandoned += 1;
+                Outcome::Above { lower_bound }
+            }
+        };
+        if O::LISTENS {
+            obs.evaluated(&Evaluated {
+                template: k,
+                window_start: window.start,
+                window_end: window.end,
+                scale: window.scale,
+                outcome,
+            });
         }
     }
+
+    /// Tell `obs` how template `k`'s window from frame `start` to `end` at scale `s` came out.
+    pub(super) fn report<O: Observer>(
+        &self,
+        obs: &mut O,
+        k: usize,
+        start: u64,
+        end: u64,
+        s: f32,
+        outcome: Outcome,
+    ) {
+        if O::LISTENS {
+            obs.evaluated(&Evaluated {
+                template: k,
+                window_start: self.time_of(start),
+                window_end: self.time_of(end),
+                scale: s,
+                outcome,
+            });
+        }
+    }
+}
+
+/// A window ruled out by a bound of `lower_bound`.
+fn above(lower_bound: f32) -> Outcome {
+    Outcome::Above { lower_bound }
 }

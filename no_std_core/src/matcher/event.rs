@@ -7,6 +7,7 @@
 
 use crate::motion::Instant;
 
+use super::observer::{Observer, Removal};
 use super::state::Matcher;
 use super::templates::Templates;
 use super::window::{Window, NO_WINDOW};
@@ -116,12 +117,14 @@ impl<
         None
     }
 
-    /// Competition: hold `found` events, release those whose hold ended (all with `flush`).
-    pub(super) fn compete(
+    /// Competition: hold `found` events, release those whose hold ended (all with `flush`);
+    /// the events removed are told to `obs`.
+    pub(super) fn compete<O: Observer>(
         &mut self,
         found: heapless::Vec<Event<'t>, K>,
         frame: u64,
         flush: bool,
+        obs: &mut O,
     ) -> heapless::Vec<Event<'t>, K> {
         let Some(c) = self.cfg.compete else {
             return found;
@@ -135,6 +138,9 @@ impl<
             let win = (e.window_start.micros(), e.window_end.micros());
             if self.released.is_some_and(|r| overlaps(r, win, c.overlap)) {
                 self.stats.suppressed += 1;
+                if O::LISTENS {
+                    obs.removed(&e, Removal::Released);
+                }
                 continue;
             }
             let rivals = |h: &(Event<'t>, u64)| {
@@ -144,18 +150,30 @@ impl<
                     c.overlap,
                 )
             };
-            if self.held.iter().any(|h| rivals(h) && h.0.ratio <= e.ratio) {
+            if let Some(w) = self.held.iter().find(|h| rivals(h) && h.0.ratio <= e.ratio) {
                 self.stats.suppressed += 1;
+                if O::LISTENS {
+                    obs.removed(&e, Removal::Beaten { by: w.0.template });
+                }
                 continue;
             }
             let before = self.held.len();
-            self.held.retain(|h| !rivals(h));
+            self.held.retain(|h| {
+                let lost = rivals(h);
+                if O::LISTENS && lost {
+                    obs.removed(&h.0, Removal::Beaten { by: e.template });
+                }
+                !lost
+            });
             self.stats.suppressed += (before - self.held.len()) as u64;
             if self.held.is_full() {
                 // As many pending events as templates: release the oldest early.
                 if out.is_full() {
                     // K events held and K released in one frame: nowhere to put this one.
                     self.stats.suppressed += 1;
+                    if O::LISTENS {
+                        obs.removed(&e, Removal::NoRoom);
+                    }
                     continue;
                 }
                 let first = self.held.remove(0);

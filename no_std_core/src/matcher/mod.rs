@@ -14,6 +14,8 @@
 //! compared at all. The smallest distance over the scales is the template's distance curve; an
 //! event fires at a local minimum of that curve below the threshold (one evaluation after the
 //! minimum: the decision needs the next value), then a refractory period holds the template quiet.
+//! [`Matcher::feed_observed`] tells an [`Observer`] each window's outcome and each event decided,
+//! removed and returned, without changing any decision.
 //!
 //! With [`Metric::Spring`] the same matcher runs SPRING instead ([`crate::spring`]; Sakurai et
 //! al., ICDE 2007): per template a streaming subsequence DTW over the template's raw frames
@@ -77,6 +79,7 @@
 //! - `bounds`: the centroid and time lower bounds, the joints' order.
 //! - `window`: a window's frames, features, centroids and motion.
 //! - `event`: the decision on a distance curve, events, competition.
+//! - `observer`: the [`Observer`] that hears these decisions ([`Matcher::feed_observed`]).
 //! - `spring`: the SPRING step.
 //!
 //! [`Incremental`]: crate::incremental::Incremental
@@ -87,6 +90,7 @@ mod config;
 mod evaluation;
 mod event;
 mod gate;
+mod observer;
 mod spring;
 mod state;
 mod templates;
@@ -97,6 +101,7 @@ mod window;
 pub use budget::{max_lag, BACKLOG};
 pub use config::{Competition, FeatureMode, MatcherConfig, Metric, MAX_SCALES};
 pub use event::Event;
+pub use observer::{Evaluated, NoObserver, Observer, Outcome, Removal};
 pub use state::{Matcher, MatcherStats};
 pub use templates::Templates;
 pub use window::{motion, window_frames};

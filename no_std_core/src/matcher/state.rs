@@ -19,6 +19,7 @@ use super::budget::{max_lag, BACKLOG};
 use super::config::{FeatureMode, MatcherConfig, Metric};
 use super::evaluation::Active;
 use super::event::{Event, Track, IDLE};
+use super::observer::{NoObserver, Observer};
 use super::templates::{decode, Templates};
 use super::window::{motion, window_frames, Window, NO_WINDOW};
 
@@ -343,6 +344,21 @@ impl<
         time: Instant,
         joints: &[Sample],
     ) -> Result<heapless::Vec<Event<'t>, K>, StreamError> {
+        self.feed_observed(time, joints, &mut NoObserver)
+    }
+
+    /// [`Matcher::feed`], telling `obs` every window evaluated, every event decided, removed
+    /// by the competition and returned ([`Observer`]). The events and every later decision are
+    /// the same as `feed`'s.
+    ///
+    /// # Errors
+    /// As [`Matcher::feed`].
+    pub fn feed_observed<O: Observer>(
+        &mut self,
+        time: Instant,
+        joints: &[Sample],
+        obs: &mut O,
+    ) -> Result<heapless::Vec<Event<'t>, K>, StreamError> {
         if joints.len() != self.joints {
             return Err(StreamError::JointCountMismatch {
                 expected: self.joints,
@@ -393,9 +409,32 @@ impl<
                 self.enqueue(frame);
             }
             let mut left = self.cfg.budget.unwrap_or(u32::MAX);
-            self.evaluate(frame, time, &mut left, true, &mut found)?;
+            self.evaluate(frame, time, &mut left, true, &mut found, obs)?;
         }
-        Ok(self.compete(found, frame, false))
+        Ok(self.finish_frame(found, frame, false, obs))
+    }
+
+    /// Tell `obs` the events decided, run the competition on them and tell `obs` those
+    /// returned.
+    fn finish_frame<O: Observer>(
+        &mut self,
+        found: heapless::Vec<Event<'t>, K>,
+        frame: u64,
+        flush: bool,
+        obs: &mut O,
+    ) -> heapless::Vec<Event<'t>, K> {
+        if O::LISTENS {
+            for e in &found {
+                obs.decided(e);
+            }
+        }
+        let out = self.compete(found, frame, flush, obs);
+        if O::LISTENS {
+            for e in &out {
+                obs.fired(e);
+            }
+        }
+        out
     }
 
     /// End of stream: decide what is pending (evaluations a budget left queued, SPRING
@@ -403,13 +442,18 @@ impl<
     /// gives no event: each call finishes queued evaluations, without a budget, until one
     /// decides an event (an evaluation error loses that evaluation, as in [`Matcher::feed`]).
     pub fn flush(&mut self) -> heapless::Vec<Event<'t>, K> {
+        self.flush_observed(&mut NoObserver)
+    }
+
+    /// [`Matcher::flush`], telling `obs` what it decides ([`Matcher::feed_observed`]).
+    pub fn flush_observed<O: Observer>(&mut self, obs: &mut O) -> heapless::Vec<Event<'t>, K> {
         let mut found: heapless::Vec<Event<'t>, K> = heapless::Vec::new();
         if self.next > 0 && self.cfg.metric == Metric::Emd {
             let last = self.next - 1;
             let time = self.time_of(last);
             while self.queue_len > 0 && found.is_empty() {
                 let mut unlimited = u32::MAX;
-                let _ = self.evaluate(last, time, &mut unlimited, false, &mut found);
+                let _ = self.evaluate(last, time, &mut unlimited, false, &mut found, obs);
             }
         }
         if self.next > 0 && self.cfg.metric == Metric::Spring {
@@ -423,7 +467,7 @@ impl<
                 }
             }
         }
-        self.compete(found, self.next, true)
+        self.finish_frame(found, self.next, true, obs)
     }
 
     /// The time of `frame`, or of the oldest frame the ring still holds.

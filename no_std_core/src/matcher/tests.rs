@@ -5,6 +5,7 @@ use super::bounds::joint_order;
 use super::budget::max_lag;
 use super::config::{Competition, FeatureMode, MatcherConfig, Metric};
 use super::event::Event;
+use super::observer::{Evaluated, Observer, Outcome, Removal};
 use super::state::{Matcher, MatcherStats};
 use super::templates::Templates;
 use super::window::motion;
@@ -610,4 +611,181 @@ fn each_bad_setting_is_named_by_its_config_error() {
             template: 0
         }))
     );
+}
+
+/// What an observer heard: every report, in order.
+#[derive(Default)]
+struct Recorder {
+    evaluated: Vec<Evaluated>,
+    decided: Vec<(usize, i64)>,
+    removed: Vec<((usize, i64), Removal)>,
+    fired: Vec<(usize, i64)>,
+}
+
+impl Observer for Recorder {
+    fn evaluated(&mut self, e: &Evaluated) {
+        self.evaluated.push(*e);
+    }
+    fn decided(&mut self, e: &Event<'_>) {
+        self.decided.push((e.template, e.window_end.micros()));
+    }
+    fn removed(&mut self, e: &Event<'_>, why: Removal) {
+        self.removed.push(((e.template, e.window_end.micros()), why));
+    }
+    fn fired(&mut self, e: &Event<'_>) {
+        self.fired.push((e.template, e.window_end.micros()));
+    }
+}
+
+/// Feed `frames` to two matchers of `cfg`, one observed: the events of every frame and the
+/// stats must be equal, and the observer's reports must add up to the stats and the events.
+fn observed_equals_plain(t: &Owned, cfg: MatcherConfig, frames: &[[Sample; 2]]) -> Recorder {
+    let mut plain = Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(t, cfg).unwrap();
+    let mut seen = Matcher::<'_, Owned, 2, 128, 64, 2, 0, 64>::new(t, cfg).unwrap();
+    let mut rec = Recorder::default();
+    let mut returned = Vec::new();
+    for (i, f) in frames.iter().enumerate() {
+        let at = Instant::from_millis(i as i64 * 10);
+        let a = plain.feed(at, f);
+        let b = seen.feed_observed(at, f, &mut rec);
+        assert_eq!(a, b, "frame {i}");
+        returned.extend(b.unwrap().iter().map(|e| (e.template, e.window_end.micros())));
+    }
+    loop {
+        let a = plain.flush();
+        let b = seen.flush_observed(&mut rec);
+        assert_eq!(a, b);
+        if b.is_empty() {
+            break;
+        }
+        returned.extend(b.iter().map(|e| (e.template, e.window_end.micros())));
+    }
+    let st = seen.stats();
+    assert_eq!(plain.stats(), st);
+    let count = |o: fn(&Outcome) -> bool| rec.evaluated.iter().filter(|e| o(&e.outcome)).count();
+    assert_eq!(rec.evaluated.len() as u64, st.windows, "{st:?}");
+    assert_eq!(count(|o| *o == Outcome::Gated) as u64, st.gated, "{st:?}");
+    assert_eq!(
+        count(|o| matches!(o, Outcome::Above { .. })) as u64,
+        st.abandoned,
+        "{st:?}"
+    );
+    assert_eq!(rec.decided.len() as u64, st.events, "{st:?}");
+    assert_eq!(rec.removed.len() as u64, st.suppressed, "{st:?}");
+    assert_eq!(rec.fired, returned);
+    for e in &rec.evaluated {
+        assert!(e.window_start <= e.window_end, "{e:?}");
+        match e.outcome {
+            Outcome::Distance(d) => assert!(d >= 0.0, "{e:?}"),
+            Outcome::Above { lower_bound } => assert!(lower_bound > 0.0, "{e:?}"),
+            Outcome::Gated | Outcome::Dropped => {}
+        }
+    }
+    rec
+}
+
+/// The test templates and a twin of a looser threshold (the same distances, smaller ratios).
+fn twins() -> Owned {
+    let mut t = templates();
+    t.labels.push("twin");
+    t.thresholds.push(30.0);
+    t.frames.push(40);
+    t.features.push(t.features[0].clone());
+    t.spring.push(t.spring[0].clone());
+    t.spring_thresholds.push(400.0);
+    t
+}
+
+/// Settings that exercise every report: plain, gated, competing, budgeted (short enough to
+/// drop evaluations), SPRING.
+fn observed_configs() -> [MatcherConfig; 6] {
+    let d = MatcherConfig::default();
+    [
+        d,
+        MatcherConfig {
+            motion_gate: Some(2.0),
+            hop: 2,
+            ..d
+        },
+        MatcherConfig {
+            compete: Some(Competition::default()),
+            ..d
+        },
+        MatcherConfig {
+            budget: Some(200),
+            hop: 2,
+            ..d
+        },
+        MatcherConfig {
+            budget: Some(1),
+            ..d
+        },
+        MatcherConfig {
+            metric: Metric::Spring,
+            compete: Some(Competition::default()),
+            ..d
+        },
+    ]
+}
+
+#[test]
+fn the_observer_hears_every_window_and_event_and_changes_nothing() {
+    let t = twins();
+    let mut heard = [false; 4];
+    for cfg in observed_configs() {
+        let rec = observed_equals_plain(&t, cfg, &stream());
+        heard[0] |= rec.evaluated.iter().any(|e| e.outcome == Outcome::Gated);
+        heard[1] |= rec.evaluated.iter().any(|e| e.outcome == Outcome::Dropped);
+        heard[2] |= !rec.removed.is_empty();
+        heard[3] |= rec
+            .evaluated
+            .iter()
+            .any(|e| matches!(e.outcome, Outcome::Distance(d) if d < 25.0));
+    }
+    // Each kind of report happened on some setting.
+    assert_eq!(heard, [true; 4]);
+    // Competition between the twins: each gesture's loser is removed, beaten by the twin.
+    let rec = observed_equals_plain(&t, observed_configs()[2], &stream());
+    assert_eq!(rec.removed.len(), 2);
+    assert!(rec
+        .removed
+        .iter()
+        .all(|((k, _), why)| *k == 0 && *why == Removal::Beaten { by: 1 }));
+    assert_eq!(rec.fired.len(), 2);
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+
+    /// Random streams (rest, gestures at random speeds and sizes, noise): observed and plain
+    /// matchers give the same events and the reports add up, on every setting.
+    #[test]
+    fn observing_never_changes_the_events(
+        parts in proptest::collection::vec((0u8..3, 10usize..80, 0.5f32..1.5), 1..8),
+        noise in 0.0f32..3.0,
+        seed in 0u32..1000,
+    ) {
+        let mut frames = Vec::new();
+        let mut r = seed;
+        let mut jitter = || {
+            r = r.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            noise * ((r >> 16) as f32 / 32_768.0 - 1.0)
+        };
+        for (kind, len, size) in parts {
+            for i in 0..len {
+                let mut f = match kind {
+                    0 => rest(),
+                    _ => gesture(i * 39 / (len - 1)),
+                };
+                for s in f.iter_mut().flatten() {
+                    *s = *s * size + jitter();
+                }
+                frames.push(f);
+            }
+        }
+        let t = twins();
+        for cfg in observed_configs() {
+            observed_equals_plain(&t, cfg, &frames);
+        }
+    }
 }

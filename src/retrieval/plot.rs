@@ -12,14 +12,21 @@ use plotters::prelude::*;
 use crate::error::Error;
 use crate::retrieval::eval::{Matrix, RECALL_LEVELS};
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+pub(crate) type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
 fn err<E: std::error::Error + Send + Sync + 'static>(path: &Path) -> impl FnOnce(E) -> Error + '_ {
     move |e| Error::new(e).context(path.display().to_string())
 }
 
 /// Draw `s` with its top-left corner at `(x, y)`, each font pixel a `scale` x `scale` square.
-fn text(area: &Area, s: &str, x: i32, y: i32, scale: i32, color: &RGBColor) -> Result<(), Error> {
+pub(crate) fn text(
+    area: &Area,
+    s: &str,
+    x: i32,
+    y: i32,
+    scale: i32,
+    color: &RGBColor,
+) -> Result<(), Error> {
     for (i, ch) in s.chars().enumerate() {
         let g = font8x8::legacy::BASIC_LEGACY
             .get(ch as usize)
@@ -44,7 +51,7 @@ fn text(area: &Area, s: &str, x: i32, y: i32, scale: i32, color: &RGBColor) -> R
 }
 
 /// Pixels `s` spans at `scale`.
-fn text_width(s: &str, scale: i32) -> i32 {
+pub(crate) fn text_width(s: &str, scale: i32) -> i32 {
     s.chars().count() as i32 * 8 * scale
 }
 

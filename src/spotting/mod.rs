@@ -1,12 +1,14 @@
 //! Spotting gestures in streams with the core's matcher: the template set in memory, the desktop
 //! matcher and replaying a clip ([`templates`]), reading a pack and setting a matcher up
 //! ([`setup`]), building packs from labelled examples ([`build`]), calibrating thresholds on
-//! recordings ([`calibrate`]), scoring events against truth ([`score`]), and the live pipeline
-//! ([`pipeline`]).
+//! recordings ([`calibrate`]), scoring events against truth ([`score`]), the live pipeline
+//! ([`pipeline`]), and the picture of a clip's decisions ([`trace`], [`plot`]).
 
 pub mod build;
 pub mod calibrate;
 pub mod pipeline;
+pub mod plot;
 pub mod score;
 pub mod setup;
 pub mod templates;
+pub mod trace;

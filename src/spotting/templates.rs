@@ -5,7 +5,9 @@
 //! it a clip's frames with their timestamps, and collects the events.
 
 use morphmatch_core::error::{Capacity, StreamError};
-use morphmatch_core::matcher::{Event, Matcher, MatcherConfig, MatcherStats, Templates};
+use morphmatch_core::matcher::{
+    Event, Matcher, MatcherConfig, MatcherStats, NoObserver, Observer, Templates,
+};
 use morphmatch_core::motion::{Feature, Instant, JointKind, Sample};
 
 use crate::motion::Clip;
@@ -301,6 +303,19 @@ pub fn replay<T: Templates>(
     matcher: &mut DesktopMatcher<'_, T>,
     clip: &Clip,
 ) -> Result<Replay, StreamError> {
+    replay_observed(matcher, clip, &mut NoObserver)
+}
+
+/// [`replay`], telling `obs` what the matcher decides ([`Matcher::feed_observed`]); the events
+/// are the same.
+///
+/// # Errors
+/// As [`replay`].
+pub fn replay_observed<T: Templates, O: Observer>(
+    matcher: &mut DesktopMatcher<'_, T>,
+    clip: &Clip,
+    obs: &mut O,
+) -> Result<Replay, StreamError> {
     let mut out = Replay::default();
     let mut frame: Vec<Sample> = vec![[0.0; 3]; clip.joint_count()];
     for i in 0..clip.frame_count() {
@@ -308,14 +323,14 @@ pub fn replay<T: Templates>(
             *s = clip.series(j)[i];
         }
         let t = Instant::from_micros((clip.time(i) * 1e6).round() as i64);
-        match matcher.feed(t, &frame) {
+        match matcher.feed_observed(t, &frame, obs) {
             Ok(events) => out.events.extend(events.iter().map(SpotEvent::from)),
             Err(StreamError::NonFinite { .. } | StreamError::TimeWentBack) => out.rejected += 1,
             Err(e) => return Err(e),
         }
     }
     loop {
-        let rest = matcher.flush();
+        let rest = matcher.flush_observed(obs);
         if rest.is_empty() {
             break;
         }

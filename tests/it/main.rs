@@ -8,6 +8,7 @@ mod cli;
 mod evaluation;
 mod fixtures;
 mod formats;
+mod plot;
 mod retrieval;
 mod spot_eval;
 mod spotting;

@@ -221,7 +221,13 @@ impl<
     }
 
     /// Template `k`'s window `window` came out at `d`: keep it if it is the best so far.
-    pub(super) fn settle<O: Observer>(&mut self, k: usize, d: Distance, window: Window, obs: &mut O) {
+    pub(super) fn settle<O: Observer>(
+        &mut self,
+        k: usize,
+        d: Distance,
+        window: Window,
+        obs: &mut O,
+    ) {
         let outcome = match d {
             Distance::Exact(d) => {
                 if d < self.best[k].0 {

@@ -630,7 +630,8 @@ impl Observer for Recorder {
         self.decided.push((e.template, e.window_end.micros()));
     }
     fn removed(&mut self, e: &Event<'_>, why: Removal) {
-        self.removed.push(((e.template, e.window_end.micros()), why));
+        self.removed
+            .push(((e.template, e.window_end.micros()), why));
     }
     fn fired(&mut self, e: &Event<'_>) {
         self.fired.push((e.template, e.window_end.micros()));
@@ -649,7 +650,11 @@ fn observed_equals_plain(t: &Owned, cfg: MatcherConfig, frames: &[[Sample; 2]]) 
         let a = plain.feed(at, f);
         let b = seen.feed_observed(at, f, &mut rec);
         assert_eq!(a, b, "frame {i}");
-        returned.extend(b.unwrap().iter().map(|e| (e.template, e.window_end.micros())));
+        returned.extend(
+            b.unwrap()
+                .iter()
+                .map(|e| (e.template, e.window_end.micros())),
+        );
     }
     loop {
         let a = plain.flush();

@@ -17,9 +17,13 @@ use crate::cli::args::{matcher_config, MatchArgs, ReadArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
 use crate::spotting::calibrate::{detections, spot_all, sweep, Recording, Sweep};
+use crate::spotting::plot::decision_plot;
+use crate::spotting::score::TruthPoint;
 use crate::spotting::score::{quantile, read_truth, score, SpotScore};
 use crate::spotting::setup::{conform, pack_joint_names, parse_pack, read_pack_bytes};
-use crate::spotting::templates::WithThresholds;
+use crate::spotting::templates::{new_matcher, stream_error, WithThresholds};
+use crate::spotting::trace::trace;
+use morphmatch_core::matcher::MatcherConfig;
 
 /// Arguments of `eval-spot`.
 #[derive(Debug, Args)]
@@ -57,6 +61,11 @@ pub struct EvalSpotArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+
+    /// Draw each recording's decisions into DIR/<recording>.png, truth points included (as
+    /// `spot --plot`).
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
 
     /// How to match.
     #[command(flatten)]
@@ -165,6 +174,9 @@ pub fn run(a: &EvalSpotArgs) -> Result<u8, Error> {
     let test = recordings(&pack, &names, fps, &read, &streams(&a.files, &a.sequences))?;
     let events = spot_all(&set, cfg, &test)?;
     let sc = score(&truth, &detections(&events), a.tolerance);
+    if let Some(dir) = &a.plot {
+        plot_all(dir, &set, cfg, &test, &truth)?;
+    }
     let thresholds: Vec<(String, f32)> = (0..set.count())
         .map(|k| {
             let t = if spring { set.spring[k] } else { set.emd[k] };
@@ -190,6 +202,46 @@ pub fn run(a: &EvalSpotArgs) -> Result<u8, Error> {
     }
     w.flush()?;
     Ok(EXIT_OK)
+}
+
+/// Replay each recording again with an observer and draw its decisions into `dir`.
+fn plot_all<T: Templates + Sync>(
+    dir: &Path,
+    set: &T,
+    cfg: MatcherConfig,
+    recordings: &[Recording],
+    truth: &[TruthPoint],
+) -> Result<(), Error> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::new(e).context(dir.display().to_string()))?;
+    for r in recordings {
+        let mut m = new_matcher(set, cfg).map_err(Error::new)?;
+        let (out, t) = trace(&mut m, set, &r.clip)
+            .map_err(|e| stream_error(e, &cfg).context(r.name.clone()))?;
+        let points: Vec<(f64, String)> = truth
+            .iter()
+            .filter(|p| p.file == r.name)
+            .map(|p| (p.time_s, p.label.clone()))
+            .collect();
+        let file: String = r
+            .name
+            .chars()
+            .map(|c| {
+                if c.is_alphanumeric() || "-_.".contains(c) {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        let title = format!(
+            "{}: {} events, {} truth points",
+            r.name,
+            out.events.len(),
+            points.len()
+        );
+        decision_plot(&dir.join(format!("{file}.png")), &t, &points, &title)?;
+    }
+    Ok(())
 }
 
 fn report_json(

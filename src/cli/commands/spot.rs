@@ -17,8 +17,10 @@ use clap::Args;
 use crate::cli::args::{matcher_config, MatchArgs, ReadArgs};
 use crate::cli::{EXIT_NOT_FOUND, EXIT_OK};
 use crate::error::Error;
+use crate::spotting::plot::decision_plot;
 use crate::spotting::setup::{conform, pack_joint_names, parse_pack, read_pack_bytes};
 use crate::spotting::templates::{new_matcher, replay, stream_error, SpotEvent, WithThresholds};
+use crate::spotting::trace::trace;
 
 /// Arguments of `spot`.
 #[derive(Debug, Args)]
@@ -39,6 +41,16 @@ pub struct SpotArgs {
     #[arg(long)]
     pub json: bool,
 
+    /// Draw the decisions into a PNG: per label, each template's distance / threshold over
+    /// time, the events, the windows skipped or ruled out.
+    ///
+    /// One panel per label, time in seconds across, distance over threshold up (the threshold
+    /// is the dashed line at 1): the events fired (dots), those the competition removed
+    /// (crossed rings), the windows the motion gate skipped (shaded) and those a lower bound
+    /// ruled out (carets at the bound: the distance is at least there, never computed).
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+
     /// How to read the recording.
     #[command(flatten)]
     pub read: ReadArgs,
@@ -57,8 +69,16 @@ pub fn run(a: &SpotArgs) -> Result<u8, Error> {
     let set = WithThresholds::scaled(&pack, a.matching.threshold_scale);
     let mut matcher = new_matcher(&set, cfg)
         .map_err(|e| Error::new(e).context(a.templates.display().to_string()))?;
-    let out =
-        replay(&mut matcher, &clip).map_err(|e| stream_error(e, &cfg).context(file.clone()))?;
+    let stream = |e| stream_error(e, &cfg).context(file.clone());
+    let out = match &a.plot {
+        None => replay(&mut matcher, &clip).map_err(stream)?,
+        Some(png) => {
+            let (out, t) = trace(&mut matcher, &set, &clip).map_err(stream)?;
+            let title = format!("{file}: {} events", out.events.len());
+            decision_plot(png, &t, &[], &title)?;
+            out
+        }
+    };
     print_events(&out.events, a.json)?;
     if out.rejected > 0 {
         eprintln!(

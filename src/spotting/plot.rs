@@ -53,6 +53,16 @@ fn tint(c: RGBColor) -> RGBColor {
     RGBColor(m(c.0), m(c.1), m(c.2))
 }
 
+/// `v` with three significant digits (thresholds of any scale).
+fn short(v: f32) -> String {
+    let digits = if v.abs() >= 1.0 {
+        (2 - v.abs().log10().floor() as i32).max(0)
+    } else {
+        3
+    };
+    format!("{v:.*}", digits as usize)
+}
+
 /// A step of 1, 2 or 5 times a power of ten giving about `n` ticks over `span`.
 fn tick_step(span: f64, n: f64) -> f64 {
     let raw = (span / n).max(1e-9);
@@ -267,7 +277,7 @@ fn draw(path: &Path, trace: &Trace, truth: &[(f64, String)], title: &str) -> Res
         for (n, &k) in ks.iter().enumerate() {
             let c = PALETTE[n % PALETTE.len()];
             let th = trace.templates[k].1;
-            let s = format!("#{k} th {th:.0}");
+            let s = format!("#{k} th {}", short(th));
             let y = f.top + 18 + n as i32 * 12;
             root.draw(&Rectangle::new([(8, y), (16, y + 7)], c.filled()))
                 .map_err(|e| e.to_string())?;

@@ -473,7 +473,7 @@ pub enum PackError {
         /// The version in the pack.
         version: u16,
     },
-    /// Flags that version 1 does not define (they must be 0).
+    /// Flags that versions 1 and 2 do not define (they must be 0).
     BadFlags {
         /// The flags in the pack.
         flags: u16,
@@ -546,6 +546,36 @@ pub enum PackError {
         /// The index asked for.
         joint: usize,
     },
+    /// A settings record with a tag this build does not know: its setting cannot be honoured.
+    UnknownSetting {
+        /// Where the record starts.
+        offset: usize,
+        /// The tag.
+        tag: u8,
+    },
+    /// A settings record whose tag is not above the one before it (tags ascend, each once).
+    SettingOrder {
+        /// Where the record starts.
+        offset: usize,
+        /// The tag.
+        tag: u8,
+    },
+    /// A settings record whose length is not its tag's.
+    SettingLength {
+        /// Where the record starts.
+        offset: usize,
+        /// The tag.
+        tag: u8,
+        /// The length in the record.
+        len: u8,
+    },
+    /// A setting's value out of its range.
+    BadSetting {
+        /// Where the value starts.
+        offset: usize,
+        /// The setting.
+        setting: crate::pack::SettingTag,
+    },
 }
 
 impl fmt::Display for PackError {
@@ -554,7 +584,7 @@ impl fmt::Display for PackError {
             PackError::Truncated { offset } => write!(f, "truncated: item at byte {offset} does not fit"),
             PackError::BadMagic => f.write_str("not a template pack (magic is not MMPK)"),
             PackError::UnsupportedVersion { version } => {
-                write!(f, "unsupported pack version {version} (this build reads 1)")
+                write!(f, "unsupported pack version {version} (this build reads 1 and 2)")
             }
             PackError::BadFlags { flags } => write!(f, "unknown flags {flags:#06x}"),
             PackError::ChecksumMismatch { stored, computed } => write!(
@@ -583,6 +613,22 @@ impl fmt::Display for PackError {
                 write!(f, "capacity exceeded: more than {capacity} {what}")
             }
             PackError::NoSuchJoint { joint } => write!(f, "no joint {joint} in the pack"),
+            PackError::UnknownSetting { offset, tag } => {
+                write!(f, "unknown setting tag {tag} at byte {offset}")
+            }
+            PackError::SettingOrder { offset, tag } => write!(
+                f,
+                "setting tag {tag} at byte {offset} out of order (tags ascend, each once)"
+            ),
+            PackError::SettingLength { offset, tag, len } => {
+                write!(f, "setting tag {tag} at byte {offset}: wrong length {len}")
+            }
+            PackError::BadSetting { offset, setting } => write!(
+                f,
+                "setting {} at byte {offset} out of range ({})",
+                setting.name(),
+                setting.range()
+            ),
         }
     }
 }
@@ -622,6 +668,11 @@ pub enum EmitError {
         /// The template.
         template: usize,
     },
+    /// The settings hold no scale or more than [`crate::matcher::MAX_SCALES`].
+    ScaleCount {
+        /// The settings' scale count.
+        count: usize,
+    },
     /// The emitted bytes break a rule of the format (a NaN, a negative weight, masses not summing
     /// to 1, ...): reading them back fails with this error.
     Invalid(PackError),
@@ -645,6 +696,11 @@ impl fmt::Display for EmitError {
             EmitError::Shape { template } => write!(
                 f,
                 "template {template}: features or spring samples do not match the joints"
+            ),
+            EmitError::ScaleCount { count } => write!(
+                f,
+                "{count} scales: a pack holds 1 to {}",
+                crate::matcher::MAX_SCALES
             ),
             EmitError::Invalid(e) => write!(f, "invalid pack: {e}"),
         }

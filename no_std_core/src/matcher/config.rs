@@ -117,7 +117,7 @@ impl MatcherConfig {
     ///
     /// # Errors
     /// The [`ConfigError`] of the first setting out of range.
-    pub(super) fn check(&self) -> Result<&[f32], ConfigError> {
+    pub(crate) fn check(&self) -> Result<&[f32], ConfigError> {
         let scales = self
             .scales
             .get(..self.scale_count)
@@ -142,7 +142,7 @@ impl MatcherConfig {
     ///
     /// # Errors
     /// The [`ConfigError`] of the first setting out of range.
-    pub(super) fn check_options(&self) -> Result<(), ConfigError> {
+    pub(crate) fn check_options(&self) -> Result<(), ConfigError> {
         if let Some(c) = self.compete {
             if !(0.0..=1.0).contains(&c.overlap) {
                 return Err(ConfigError::Overlap);

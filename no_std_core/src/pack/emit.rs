@@ -9,9 +9,13 @@
 use crate::error::{Capacity, EmitError};
 use crate::motion::{Feature, JointKind, Sample};
 
+use crate::matcher::{FeatureMode, MAX_SCALES};
+
 use super::parse::validate;
+use super::settings::Settings;
 use super::wire::{
-    checksum, KindTag, CHECKSUM_LEN, FEATURE_LEN, HEADER_LEN, MAGIC, SAMPLE_LEN, VERSION,
+    checksum, KindTag, SettingTag, CHECKSUM_LEN, FEATURE_LEN, HEADER_LEN, MAGIC, SAMPLE_LEN,
+    VERSION,
 };
 
 /// A joint to write into a pack.
@@ -51,6 +55,8 @@ pub struct PackParts<'p> {
     pub epsilon: f32,
     /// The frame rate the templates were cut at.
     pub fps: f32,
+    /// The matcher settings the thresholds were calibrated with (every record is written).
+    pub settings: Settings,
     /// The joints, in frame order.
     pub joints: &'p [JointSpec<'p>],
     /// The templates.
@@ -80,6 +86,55 @@ impl Writer<'_> {
     pub(super) fn u16(&mut self, v: u16) -> Result<(), EmitError> {
         self.put(&v.to_le_bytes())
     }
+    pub(super) fn u32(&mut self, v: u32) -> Result<(), EmitError> {
+        self.put(&v.to_le_bytes())
+    }
+    /// A settings record's `tag | len`.
+    fn record(&mut self, tag: SettingTag, len: usize) -> Result<(), EmitError> {
+        // Lengths are at most 16 (four scales).
+        self.put(&[tag as u8, len as u8])
+    }
+}
+
+/// Bytes of the settings section of `s`, its length field included; `s`'s scale count checked.
+fn settings_len(s: &Settings) -> Result<usize, EmitError> {
+    if !(1..=MAX_SCALES).contains(&s.scale_count) {
+        return Err(EmitError::ScaleCount {
+            count: s.scale_count,
+        });
+    }
+    // Eight records of `tag | len` and values of 4 bytes, but compete (1), features (5) and the
+    // scales (4 each).
+    Ok(2 + 8 * 2 + 5 * 4 + 1 + 5 + 4 * s.scale_count)
+}
+
+/// Write the settings section: every record, in tag order.
+fn put_settings(w: &mut Writer<'_>, s: &Settings) -> Result<(), EmitError> {
+    // `settings_len` checked the count, and the section is far under u16::MAX.
+    w.u16((settings_len(s)? - 2) as u16)?;
+    w.record(SettingTag::Hop, 4)?;
+    w.u32(s.hop)?;
+    let scales = s.scales();
+    w.record(SettingTag::Scales, 4 * scales.len())?;
+    for &x in scales {
+        w.f32(x)?;
+    }
+    w.record(SettingTag::Compete, 1)?;
+    w.put(&[u8::from(s.compete)])?;
+    w.record(SettingTag::Hold, 4)?;
+    w.u32(s.hold)?;
+    w.record(SettingTag::Overlap, 4)?;
+    w.f32(s.overlap)?;
+    w.record(SettingTag::MotionGate, 4)?;
+    w.f32(s.motion_gate.unwrap_or(0.0))?;
+    w.record(SettingTag::Budget, 4)?;
+    w.u32(s.budget.unwrap_or(0))?;
+    w.record(SettingTag::Features, 5)?;
+    w.put(&[match s.mode {
+        FeatureMode::Incremental => 0,
+        FeatureMode::Batch => 1,
+    }])?;
+    w.f32(s.refine.unwrap_or(0.0))
 }
 
 pub(super) const U16_MAX: usize = u16::MAX as usize;
@@ -88,7 +143,8 @@ impl PackParts<'_> {
     /// The exact size of the pack these parts make.
     ///
     /// # Errors
-    /// [`EmitError`] for parts the format cannot hold (too many, too long, wrong shape).
+    /// [`EmitError`] for parts the format cannot hold (too many, too long, wrong shape, no scale
+    /// or more than the matcher's).
     pub fn buffer_len(&self) -> Result<usize, EmitError> {
         let j = self.joints.len();
         let too_many = |what, capacity| EmitError::TooMany { what, capacity };
@@ -99,7 +155,7 @@ impl PackParts<'_> {
             return Err(too_many(Capacity::Templates, U16_MAX));
         }
         let overflow = too_many(Capacity::Samples, usize::MAX);
-        let mut n = HEADER_LEN + CHECKSUM_LEN;
+        let mut n = HEADER_LEN + settings_len(&self.settings)? + CHECKSUM_LEN;
         for (k, js) in self.joints.iter().enumerate() {
             if js.name.len() > 255 {
                 return Err(EmitError::NameTooLong { joint: k });
@@ -159,6 +215,7 @@ impl PackParts<'_> {
         w.f32(self.lambda)?;
         w.f32(self.epsilon)?;
         w.f32(self.fps)?;
+        put_settings(&mut w, &self.settings)?;
         for js in self.joints {
             w.put(&[KindTag::from(js.kind) as u8])?;
             w.f32(js.weight)?;

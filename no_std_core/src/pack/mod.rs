@@ -52,6 +52,7 @@
 
 mod emit;
 mod parse;
+mod settings;
 #[cfg(test)]
 mod tests;
 mod view;
@@ -59,8 +60,12 @@ mod wire;
 
 pub use emit::{JointSpec, PackParts, TemplateSpec};
 pub use parse::validate;
+pub use settings::{
+    hold_frames, Settings, DEFAULT_HOLD_SECONDS, DEFAULT_HOP, DEFAULT_MOTION_GATE, DEFAULT_OVERLAP,
+    DEFAULT_SCALES,
+};
 pub use view::{Header, JointInfo, Pack, TemplateView};
 pub use wire::{
-    checksum, KindTag, CHECKSUM_LEN, FEATURE_LEN, HEADER_LEN, MAGIC, MASS_TOLERANCE, SAMPLE_LEN,
-    VERSION,
+    checksum, KindTag, SettingTag, CHECKSUM_LEN, FEATURE_LEN, HEADER_LEN, MAGIC, MASS_TOLERANCE,
+    SAMPLE_LEN, VERSION, VERSION_1,
 };

@@ -15,10 +15,13 @@ use nom::IResult;
 use crate::error::{Capacity, PackError};
 use crate::motion::{Feature, JointKind, Sample};
 
+use crate::matcher::{FeatureMode, MAX_SCALES};
+
+use super::settings::Settings;
 use super::view::{Header, JointInfo, TemplateIndex};
 use super::wire::{
-    checksum, KindTag, CHECKSUM_LEN, FEATURE_LEN, HEADER_LEN, MAGIC, MASS_TOLERANCE, SAMPLE_LEN,
-    VERSION,
+    checksum, KindTag, SettingTag, CHECKSUM_LEN, FEATURE_LEN, HEADER_LEN, MAGIC, MASS_TOLERANCE,
+    SAMPLE_LEN, VERSION, VERSION_1,
 };
 
 /// A parse failure inside the grammar: `rest` is the length of the input where the item starts,
@@ -47,6 +50,10 @@ pub(super) enum Problem {
     Mass,
     Trailing,
     Capacity(Capacity, usize),
+    UnknownSetting(u8),
+    SettingOrder(u8),
+    SettingLength(u8, u8),
+    BadSetting(SettingTag),
 }
 
 impl Problem {
@@ -66,6 +73,10 @@ impl Problem {
             Problem::Mass => PackError::BadMass { offset },
             Problem::Trailing => PackError::TrailingBytes { offset },
             Problem::Capacity(what, capacity) => PackError::CapacityExceeded { what, capacity },
+            Problem::UnknownSetting(tag) => PackError::UnknownSetting { offset, tag },
+            Problem::SettingOrder(tag) => PackError::SettingOrder { offset, tag },
+            Problem::SettingLength(tag, len) => PackError::SettingLength { offset, tag, len },
+            Problem::BadSetting(setting) => PackError::BadSetting { offset, setting },
         }
     }
 }
@@ -137,14 +148,19 @@ pub(super) fn short_str(i: &[u8]) -> Res<'_, &str> {
     }
 }
 
-/// Grammar: the fixed header, magic to fps.
+/// Whether this build reads `version`.
+pub(super) fn readable(version: u16) -> bool {
+    version == VERSION || version == VERSION_1
+}
+
+/// Grammar: the header, magic to fps, then (version 2) the settings section.
 pub(super) fn header(i: &[u8]) -> Res<'_, Header> {
     let (r, magic) = take(4usize)(i)?;
     if magic != MAGIC {
         return fail(i, Problem::BadMagic);
     }
     let (r2, version) = le_u16(r)?;
-    if version != VERSION {
+    if !readable(version) {
         return fail(r, Problem::Version(version));
     }
     let (r3, flags) = le_u16(r2)?;
@@ -162,9 +178,16 @@ pub(super) fn header(i: &[u8]) -> Res<'_, Header> {
     if fps <= 0.0 {
         return fail(r, Problem::FrameRate);
     }
+    let (r5, settings) = if version == VERSION_1 {
+        (r5, Settings::defaults(fps))
+    } else {
+        settings_section(r5, fps)?
+    };
     Ok((
         r5,
         Header {
+            version,
+            settings,
             joints,
             templates,
             lambda,
@@ -172,6 +195,113 @@ pub(super) fn header(i: &[u8]) -> Res<'_, Header> {
             fps,
         },
     ))
+}
+
+/// Grammar: the settings section of version 2, `settings_len u16 (S) | S bytes of records`,
+/// each record [`setting_record`], tags ascending (so each at most once); a record left out
+/// keeps its default ([`Settings::defaults`] at `fps`).
+pub(super) fn settings_section(i: &[u8], fps: f32) -> Res<'_, Settings> {
+    let (r, len) = le_u16(i)?;
+    let (rest, _) = take(len as usize)(r)?;
+    let end = rest.len();
+    let mut s = Settings::defaults(fps);
+    let mut cur = r;
+    let mut last = 0u8;
+    while cur.len() > end {
+        // A record must end inside the section: it is read from the section's bytes alone, and
+        // its error offsets moved back to the whole input's.
+        let section = cur.get(..cur.len() - end).unwrap_or(&[]);
+        if let Some(&byte) = section.first() {
+            if byte <= last && SettingTag::try_from(byte).is_ok() {
+                return fail(cur, Problem::SettingOrder(byte));
+            }
+            last = byte;
+        }
+        let (after, _) = setting_record(section, &mut s).map_err(|e| {
+            e.map(|f| Fail {
+                rest: f.rest + end,
+                ..f
+            })
+        })?;
+        cur = cur.get(section.len() - after.len()..).unwrap_or(&[]);
+    }
+    Ok((rest, s))
+}
+
+/// Grammar: one settings record, `tag u8 | len u8 | value (len bytes)`: a known tag
+/// ([`SettingTag`]), the tag's length, a value in the setting's range, written into `s`.
+/// Returns the tag byte.
+pub(super) fn setting_record<'a>(i: &'a [u8], s: &mut Settings) -> Res<'a, u8> {
+    let (r, byte) = le_u8(i)?;
+    let tag = match SettingTag::try_from(byte) {
+        Ok(t) => t,
+        Err(b) => return fail(i, Problem::UnknownSetting(b)),
+    };
+    let (r, len) = le_u8(r)?;
+    let fits = match tag {
+        SettingTag::Scales => len % 4 == 0 && (1..=MAX_SCALES).contains(&(len as usize / 4)),
+        SettingTag::Compete => len == 1,
+        SettingTag::Features => len == 5,
+        _ => len == 4,
+    };
+    if !fits {
+        return fail(i, Problem::SettingLength(byte, len));
+    }
+    let (rest, v) = take(len)(r)?;
+    // At the value's start: `r`, not the taken `v`, so that the offset stays absolute.
+    let bad = || fail(r, Problem::BadSetting(tag));
+    let u32_at = |v: &[u8]| le_u32::<_, Fail>(v).map(|(_, x)| x).unwrap_or(0);
+    let f32_at = |v: &[u8]| le_f32::<_, Fail>(v).map(|(_, x)| x).unwrap_or(f32::NAN);
+    match tag {
+        SettingTag::Hop => match u32_at(v) {
+            0 => return bad(),
+            h => s.hop = h,
+        },
+        SettingTag::Scales => {
+            let n = v.len() / 4;
+            for k in 0..n {
+                let x = f32_at(v.get(4 * k..).unwrap_or(&[]));
+                if !(x.is_finite() && x > 0.0 && x <= 4.0) {
+                    return bad();
+                }
+                s.scales[k] = x;
+            }
+            s.scales[n..].fill(0.0);
+            s.scale_count = n;
+        }
+        SettingTag::Compete => match v.first() {
+            Some(0) => s.compete = false,
+            Some(1) => s.compete = true,
+            _ => return bad(),
+        },
+        SettingTag::Hold => s.hold = u32_at(v),
+        SettingTag::Overlap => match f32_at(v) {
+            x if (0.0..=1.0).contains(&x) => s.overlap = x,
+            _ => return bad(),
+        },
+        SettingTag::MotionGate => match f32_at(v) {
+            g if g == 0.0 => s.motion_gate = None,
+            g if g.is_finite() && g >= 1.0 => s.motion_gate = Some(g),
+            _ => return bad(),
+        },
+        SettingTag::Budget => s.budget = Some(u32_at(v)).filter(|&b| b > 0),
+        SettingTag::Features => {
+            let refine = f32_at(v.get(1..).unwrap_or(&[]));
+            let mode = match v.first() {
+                Some(0) => FeatureMode::Incremental,
+                Some(1) => FeatureMode::Batch,
+                _ => return bad(),
+            };
+            let refine = match refine {
+                f if f == 0.0 => None,
+                f if f > 0.0 && f <= 1.0 && mode == FeatureMode::Incremental => Some(f),
+                _ => return bad(),
+            };
+            s.mode = mode;
+            s.refine = refine;
+        }
+    }
+    Ok((rest, byte))
 }
 
 /// Grammar: one joint entry, `kind u8 | weight f32 | name`.
@@ -318,7 +448,7 @@ pub(super) fn walk<'a>(
         return Err(PackError::Truncated { offset: prefix });
     }
     let version = u16::from_le_bytes([bytes[4], bytes[5]]);
-    if version != VERSION {
+    if !readable(version) {
         return Err(PackError::UnsupportedVersion { version });
     }
     let body = check_crc(bytes)?;

@@ -3,12 +3,14 @@
 
 use super::emit::{JointSpec, PackParts, TemplateSpec};
 use super::parse::{
-    check_crc, feature, header, joint_entry, joint_features, sample, short_str, spring_block,
-    template, to_error, validate, Res,
+    check_crc, feature, header, joint_entry, joint_features, sample, setting_record,
+    settings_section, short_str, spring_block, template, to_error, validate, Res,
 };
+use super::settings::Settings;
 use super::view::{Header, JointInfo, Pack};
-use super::wire::{checksum, KindTag, CHECKSUM_LEN, HEADER_LEN};
+use super::wire::{checksum, KindTag, SettingTag, CHECKSUM_LEN, HEADER_LEN, VERSION};
 use crate::error::{Capacity, EmitError, PackError};
+use crate::matcher::{FeatureMode, MatcherConfig};
 use crate::motion::{Feature, JointKind, Sample};
 use crate::simplify::assign_masses;
 use proptest::prelude::*;
@@ -29,11 +31,48 @@ const SPRING: [Sample; 4] = [
     [10.0, 11.0, 12.0],
 ];
 
-/// A two-joint, two-template pack. Layout: header 0..24, joint "elbow" 24..35, "hand"
-/// 35..45; template 0 at 45 (label 46..50, thresholds 50..58, frames 58..62, joint 0's count
-/// at 62, features 64..104, joint 1's count at 104, features 106..166, spring frames at 166,
-/// samples 168..216); template 1 at 216.
+/// The two-joint, two-template pack of [`build_v2`] in version 1: the same bytes without the
+/// settings section. Layout: header 0..24, joint "elbow" 24..35, "hand" 35..45; template 0 at
+/// 45 (label 46..50, thresholds 50..58, frames 58..62, joint 0's count at 62, features 64..104,
+/// joint 1's count at 104, features 106..166, spring frames at 166, samples 168..216);
+/// template 1 at 216.
 fn build() -> Vec<u8> {
+    v1_of(&build_v2())
+}
+
+/// Bytes of [`build_v2`]'s settings section (three scales), its length field included.
+const SETTINGS: usize = 56;
+
+/// `v2` (a version 2 pack with a settings section of [`SETTINGS`] bytes) in version 1.
+fn v1_of(v2: &[u8]) -> Vec<u8> {
+    let mut b = v2[..HEADER_LEN].to_vec();
+    b[4..6].copy_from_slice(&1u16.to_le_bytes());
+    b.extend_from_slice(&v2[HEADER_LEN + SETTINGS..]);
+    reseal(&mut b);
+    b
+}
+
+/// The settings of [`build_v2`]: none of them the default.
+fn custom_settings() -> Settings {
+    Settings {
+        hop: 4,
+        scales: [0.75, 1.0, 1.5, 0.0],
+        scale_count: 3,
+        compete: false,
+        hold: 12,
+        overlap: 0.5,
+        motion_gate: None,
+        budget: Some(1800),
+        mode: FeatureMode::Incremental,
+        refine: Some(0.5),
+    }
+}
+
+/// A two-joint, two-template pack of version 2 with [`custom_settings`]: header 0..24, the
+/// settings section 24..80 (its length at 24, records from 26: hop at 26, scales at 32,
+/// compete at 46, hold at 49, overlap at 55, motion gate at 61, budget at 67, features at 73),
+/// then the layout of [`build`] 56 bytes later.
+fn build_v2() -> Vec<u8> {
     let joints = [
         JointSpec {
             kind: JointKind::Angle,
@@ -70,6 +109,7 @@ fn build() -> Vec<u8> {
         lambda: 128.0,
         epsilon: 10.0,
         fps: 30.0,
+        settings: custom_settings(),
         joints: &joints,
         templates: &templates,
     };
@@ -115,6 +155,8 @@ fn grammar_header() {
     assert_eq!(
         h,
         Header {
+            version: 1,
+            settings: Settings::defaults(30.0),
             joints: 2,
             templates: 2,
             lambda: 128.0,
@@ -130,10 +172,10 @@ fn grammar_header() {
     };
     let c = edit(0, b"MMPX");
     assert_eq!(err(&c, header(&c)), PackError::BadMagic);
-    let c = edit(4, &2u16.to_le_bytes());
+    let c = edit(4, &3u16.to_le_bytes());
     assert_eq!(
         err(&c, header(&c)),
-        PackError::UnsupportedVersion { version: 2 }
+        PackError::UnsupportedVersion { version: 3 }
     );
     let c = edit(6, &1u16.to_le_bytes());
     assert_eq!(err(&c, header(&c)), PackError::BadFlags { flags: 1 });
@@ -495,6 +537,7 @@ fn emit_rejects_parts_the_format_cannot_hold() {
         lambda: 1.0,
         epsilon: 1.0,
         fps: 30.0,
+        settings: Settings::defaults(30.0),
         joints,
         templates,
     };
@@ -523,7 +566,7 @@ fn emit_rejects_parts_the_format_cannot_hold() {
     }];
     assert_eq!(
         parts(&bad_j, &ok).emit(&mut buf),
-        Err(EmitError::Invalid(PackError::NonFinite { offset: 25 }))
+        Err(EmitError::Invalid(PackError::NonFinite { offset: 81 }))
     );
     assert_eq!(
         parts(&[], &[]).emit(&mut buf),
@@ -544,6 +587,46 @@ fn emit_rejects_parts_the_format_cannot_hold() {
         parts(&named, &ok).emit(&mut buf),
         Err(EmitError::NameTooLong { joint: 0 })
     );
+}
+
+/// Valid settings of any kind.
+fn settings() -> impl Strategy<Value = Settings> {
+    (
+        (
+            1u32..1000,
+            prop::collection::vec(0.01f32..=4.0, 1..=4),
+            any::<bool>(),
+            any::<u32>(),
+        ),
+        (
+            0.0f32..=1.0,
+            prop::option::of(1.0f32..100.0),
+            prop::option::of(1u32..u32::MAX),
+        ),
+        (any::<bool>(), prop::option::of(0.01f32..=1.0)),
+    )
+        .prop_map(
+            |((hop, sc, compete, hold), (overlap, motion_gate, budget), (batch, refine))| {
+                let mut scales = [0.0; 4];
+                scales[..sc.len()].copy_from_slice(&sc);
+                Settings {
+                    hop,
+                    scales,
+                    scale_count: sc.len(),
+                    compete,
+                    hold,
+                    overlap,
+                    motion_gate,
+                    budget,
+                    mode: if batch && refine.is_none() {
+                        FeatureMode::Batch
+                    } else {
+                        FeatureMode::Incremental
+                    },
+                    refine,
+                }
+            },
+        )
 }
 
 /// Sorted times in [0, 1] with the simplifier's masses.
@@ -571,6 +654,7 @@ proptest! {
         ),
         spring_values in prop::collection::vec(prop::array::uniform3(-1e3f32..1e3), 12),
         (lambda, epsilon, fps) in (0.0f32..500.0, 0.0f32..50.0, 0.5f32..1000.0),
+        settings in settings(),
     ) {
         let jn = joints.len();
         let js: Vec<JointSpec> = joints
@@ -597,11 +681,12 @@ proptest! {
                 spring: &spring_values[..t.4 * jn],
             })
             .collect();
-        let parts = PackParts { lambda, epsilon, fps, joints: &js, templates: &ts };
+        let parts = PackParts { lambda, epsilon, fps, settings, joints: &js, templates: &ts };
         let mut buf = vec![0; parts.buffer_len().unwrap()];
         prop_assert_eq!(parts.emit(&mut buf), Ok(buf.len()));
         let p = Pack::<4>::parse(&buf).unwrap();
         prop_assert_eq!((p.lambda(), p.epsilon(), p.fps()), (lambda, epsilon, fps));
+        prop_assert_eq!((p.version(), p.settings()), (VERSION, settings));
         prop_assert_eq!(p.joints(), jn);
         for (j, spec) in js.iter().enumerate() {
             let info = p.joint(j).unwrap();
@@ -628,12 +713,375 @@ proptest! {
     }
 
     #[test]
-    fn parse_never_panics(bytes in prop::collection::vec(any::<u8>(), 0..300), seal in any::<bool>()) {
+    fn parse_never_panics(bytes in prop::collection::vec(any::<u8>(), 0..300), seal in 0u8..3) {
         let mut b = bytes;
-        if seal && b.len() >= 10 {
-            b[..6].copy_from_slice(b"MMPK\x01\x00");
+        if seal > 0 && b.len() >= 10 {
+            b[..4].copy_from_slice(b"MMPK");
+            b[4..6].copy_from_slice(&u16::from(seal).to_le_bytes());
             reseal(&mut b);
         }
         let _ = Pack::<4>::parse(&b);
     }
+
+    /// A settings section of random records behind a valid header: an error or settings that
+    /// make a matcher configuration passing the matcher's own checks, never a panic.
+    #[test]
+    fn settings_never_panic(records in prop::collection::vec((0u8..11, prop::collection::vec(any::<u8>(), 0..18)), 0..10), fit in any::<bool>()) {
+        let mut sec = Vec::new();
+        for (tag, value) in &records {
+            let len = if fit { value.len() } else { value.len() / 2 };
+            sec.push(*tag);
+            sec.push(len as u8);
+            sec.extend_from_slice(value);
+        }
+        let mut b = build_v2();
+        let mut c = b[..HEADER_LEN].to_vec();
+        c.extend_from_slice(&(sec.len() as u16).to_le_bytes());
+        c.extend_from_slice(&sec);
+        c.extend_from_slice(&b.split_off(HEADER_LEN + SETTINGS));
+        reseal(&mut c);
+        if let Ok(h) = validate(&c) {
+            let cfg = h.settings.config();
+            prop_assert!(cfg.check().is_ok() && cfg.check_options().is_ok());
+        }
+    }
+}
+
+#[test]
+fn v2_round_trips_its_settings_and_reads_as_v1_without_them() {
+    let b = build_v2();
+    let p = Pack::<4>::parse(&b).unwrap();
+    assert_eq!((p.version(), p.settings()), (2, custom_settings()));
+    assert_eq!(validate(&b).unwrap().settings, custom_settings());
+    let cfg: MatcherConfig = p.settings().into();
+    assert_eq!((cfg.hop, cfg.scale_count, cfg.compete), (4, 3, None));
+    assert_eq!(
+        (cfg.budget, cfg.motion_gate, cfg.refine),
+        (Some(1800), None, Some(0.5))
+    );
+    assert!(cfg.check().is_ok() && cfg.check_options().is_ok());
+    // The version 1 form of the same pack: the same templates, the default settings.
+    let v1b = build();
+    let v1 = Pack::<4>::parse(&v1b).unwrap();
+    assert_eq!((v1.version(), v1.settings()), (1, Settings::defaults(30.0)));
+    assert_eq!(v1.template(1).unwrap(), p.template(1).unwrap());
+    let d = Settings::defaults(30.0).config();
+    assert_eq!(d.compete.map(|c| (c.hold, c.overlap)), Some((9, 1.0 / 3.0)));
+    assert_eq!((d.hop, d.motion_gate, d.budget), (2, Some(2.0), None));
+}
+
+/// A version 2 header of fps 30 followed by the section `records`, for the grammar's tests.
+fn section(records: &[u8]) -> Vec<u8> {
+    let mut c = (records.len() as u16).to_le_bytes().to_vec();
+    c.extend_from_slice(records);
+    c
+}
+
+fn rec(tag: u8, value: &[u8]) -> Vec<u8> {
+    let mut r = vec![tag, value.len() as u8];
+    r.extend_from_slice(value);
+    r
+}
+
+#[test]
+fn grammar_settings_section() {
+    // Empty: every default.
+    let c = section(&[]);
+    assert_eq!(
+        settings_section(&c, 30.0).unwrap(),
+        (&[][..], Settings::defaults(30.0))
+    );
+    // A record left out keeps its default; the section's bytes are all consumed.
+    let mut c = section(&rec(1, &7u32.to_le_bytes()));
+    c.push(0xaa);
+    let (rest, s) = settings_section(&c, 30.0).unwrap();
+    assert_eq!((rest, s.hop), (&[0xaa][..], 7));
+    assert_eq!(
+        s,
+        Settings {
+            hop: 7,
+            ..Settings::defaults(30.0)
+        }
+    );
+    // Tags ascend: a repeat or a step back is named at its record.
+    let mut r = rec(4, &3u32.to_le_bytes());
+    r.extend(rec(4, &3u32.to_le_bytes()));
+    let c = section(&r);
+    assert_eq!(
+        err(&c, settings_section(&c, 30.0)),
+        PackError::SettingOrder { offset: 8, tag: 4 }
+    );
+    let mut r = rec(4, &3u32.to_le_bytes());
+    r.extend(rec(1, &3u32.to_le_bytes()));
+    let c = section(&r);
+    assert_eq!(
+        err(&c, settings_section(&c, 30.0)),
+        PackError::SettingOrder { offset: 8, tag: 1 }
+    );
+    // A record may not run past the section, nor the section past the bytes.
+    let mut c = section(&rec(1, &3u32.to_le_bytes()));
+    c[0] = 5;
+    c.extend([0; 8]);
+    assert_eq!(
+        err(&c, settings_section(&c, 30.0)),
+        PackError::Truncated { offset: 4 }
+    );
+    let c = section(&rec(1, &3u32.to_le_bytes()))[..5].to_vec();
+    assert_eq!(
+        err(&c, settings_section(&c, 30.0)),
+        PackError::Truncated { offset: 2 }
+    );
+    let c = [1u8];
+    assert_eq!(
+        err(&c, settings_section(&c, 30.0)),
+        PackError::Truncated { offset: 0 }
+    );
+}
+
+#[test]
+fn grammar_setting_record_tags_and_lengths() {
+    let mut s = Settings::defaults(30.0);
+    for t in SettingTag::ALL {
+        assert_eq!(SettingTag::try_from(t as u8), Ok(t));
+    }
+    assert_eq!(SettingTag::try_from(0), Err(0));
+    assert_eq!(SettingTag::try_from(9), Err(9));
+    for tag in [0u8, 9, 200] {
+        let c = rec(tag, &[0; 4]);
+        assert_eq!(
+            err(&c, setting_record(&c, &mut s)),
+            PackError::UnknownSetting { offset: 0, tag }
+        );
+    }
+    assert_eq!(
+        PackError::UnknownSetting { offset: 30, tag: 9 }.to_string(),
+        "unknown setting tag 9 at byte 30"
+    );
+    for (tag, len) in [
+        (1u8, 3u8),
+        (2, 0),
+        (2, 6),
+        (2, 20),
+        (3, 4),
+        (4, 8),
+        (5, 1),
+        (6, 5),
+        (7, 2),
+        (8, 4),
+    ] {
+        let c = rec(tag, &vec![0; len as usize]);
+        assert_eq!(
+            err(&c, setting_record(&c, &mut s)),
+            PackError::SettingLength {
+                offset: 0,
+                tag,
+                len
+            }
+        );
+    }
+    // A value shorter than its length: truncated at the value.
+    let c = [1u8, 4, 0];
+    assert_eq!(
+        err(&c, setting_record(&c, &mut s)),
+        PackError::Truncated { offset: 2 }
+    );
+    assert_eq!(s, Settings::defaults(30.0), "failed records change nothing");
+}
+
+/// The error of the record `tag | value`, or the settings it gives.
+fn one(tag: u8, value: &[u8]) -> Result<Settings, PackError> {
+    let c = rec(tag, value);
+    let mut s = Settings::defaults(30.0);
+    setting_record(&c, &mut s)
+        .map(|_| s)
+        .map_err(|e| to_error(e, c.len()))
+}
+
+fn bad(setting: SettingTag) -> Result<Settings, PackError> {
+    Err(PackError::BadSetting { offset: 2, setting })
+}
+
+#[test]
+fn grammar_each_setting_and_its_range() {
+    let d = Settings::defaults(30.0);
+    let u = |v: u32| v.to_le_bytes().to_vec();
+    let f = |v: &[f32]| f32s(v);
+    assert_eq!(one(1, &u(5)).map(|s| s.hop), Ok(5));
+    assert_eq!(one(1, &u(0)), bad(SettingTag::Hop));
+    let s = one(2, &f(&[0.5, 4.0])).unwrap();
+    assert_eq!(
+        (s.scales(), s.scales),
+        (&[0.5, 4.0][..], [0.5, 4.0, 0.0, 0.0])
+    );
+    assert_eq!(
+        one(2, &f(&[1.0, 1.0, 1.0, 1.0])).map(|s| s.scale_count),
+        Ok(4)
+    );
+    for x in [0.0, -1.0, 4.5, f32::NAN, f32::INFINITY] {
+        assert_eq!(one(2, &f(&[1.0, x])), bad(SettingTag::Scales));
+    }
+    assert_eq!(one(3, &[0]).map(|s| s.compete), Ok(false));
+    assert_eq!(one(3, &[1]).map(|s| s.compete), Ok(true));
+    assert_eq!(one(3, &[2]), bad(SettingTag::Compete));
+    assert_eq!(one(4, &u(u32::MAX)).map(|s| s.hold), Ok(u32::MAX));
+    assert_eq!(one(5, &f(&[1.0])).map(|s| s.overlap), Ok(1.0));
+    for x in [-0.1, 1.1, f32::NAN] {
+        assert_eq!(one(5, &f(&[x])), bad(SettingTag::Overlap));
+    }
+    assert_eq!(one(6, &f(&[0.0])).map(|s| s.motion_gate), Ok(None));
+    assert_eq!(one(6, &f(&[1.0])).map(|s| s.motion_gate), Ok(Some(1.0)));
+    for x in [0.5, -1.0, f32::INFINITY, f32::NAN] {
+        assert_eq!(one(6, &f(&[x])), bad(SettingTag::MotionGate));
+    }
+    assert_eq!(one(7, &u(0)).map(|s| s.budget), Ok(None));
+    assert_eq!(one(7, &u(1800)).map(|s| s.budget), Ok(Some(1800)));
+    let feat = |mode: u8, refine: f32| {
+        let mut v = vec![mode];
+        v.extend(f32s(&[refine]));
+        one(8, &v).map(|s| (s.mode, s.refine))
+    };
+    assert_eq!(feat(0, 0.0), Ok((FeatureMode::Incremental, None)));
+    assert_eq!(feat(1, 0.0), Ok((FeatureMode::Batch, None)));
+    assert_eq!(feat(0, 0.25), Ok((FeatureMode::Incremental, Some(0.25))));
+    for (mode, refine) in [(2u8, 0.0f32), (1, 0.5), (0, 1.5), (0, -0.5), (0, f32::NAN)] {
+        assert_eq!(
+            feat(mode, refine),
+            bad(SettingTag::Features).map(|s| (s.mode, s.refine))
+        );
+    }
+    assert_eq!(d.hold, 9);
+    assert_eq!(
+        PackError::BadSetting {
+            offset: 28,
+            setting: SettingTag::Hop
+        }
+        .to_string(),
+        "setting hop at byte 28 out of range (at least 1)"
+    );
+}
+
+#[test]
+fn setting_errors_in_a_whole_pack_are_found_at_their_offsets() {
+    let b = build_v2();
+    let mut c = b.clone();
+    c[28..32].copy_from_slice(&0u32.to_le_bytes());
+    reseal(&mut c);
+    assert_eq!(
+        Pack::<4>::parse(&c).unwrap_err(),
+        PackError::BadSetting {
+            offset: 28,
+            setting: SettingTag::Hop
+        }
+    );
+    let mut c = b.clone();
+    c[73] = 9;
+    reseal(&mut c);
+    assert_eq!(
+        Pack::<4>::parse(&c).unwrap_err(),
+        PackError::UnknownSetting { offset: 73, tag: 9 }
+    );
+    let mut c = b.clone();
+    put_f32(&mut c, 63, 0.5);
+    reseal(&mut c);
+    assert_eq!(
+        Pack::<4>::parse(&c).unwrap_err(),
+        PackError::BadSetting {
+            offset: 63,
+            setting: SettingTag::MotionGate
+        }
+    );
+    // The section one byte longer: the first joint's kind (0) becomes a record's tag; made 5,
+    // a tag out of order.
+    let mut c = b.clone();
+    c[24] += 1;
+    reseal(&mut c);
+    assert_eq!(
+        Pack::<4>::parse(&c).unwrap_err(),
+        PackError::UnknownSetting { offset: 80, tag: 0 }
+    );
+    let mut c = b.clone();
+    c[80] = 5;
+    c[24] += 1;
+    reseal(&mut c);
+    assert_eq!(
+        Pack::<4>::parse(&c).unwrap_err(),
+        PackError::SettingOrder { offset: 80, tag: 5 }
+    );
+    // Version 2 with the section of version 1's place read as a section: an error.
+    let mut c = build();
+    c[4] = 2;
+    reseal(&mut c);
+    assert!(Pack::<4>::parse(&c).is_err());
+    for i in 0..b.len() {
+        let mut c = b.clone();
+        c[i] ^= 0x01;
+        assert!(Pack::<4>::parse(&c).is_err(), "byte {i} accepted");
+    }
+}
+
+#[test]
+fn emit_rejects_settings_the_format_cannot_hold() {
+    let joints = [JointSpec {
+        kind: JointKind::Angle,
+        weight: 1.0,
+        name: "j",
+    }];
+    let f: [&[Feature]; 1] = [&A];
+    let ts = [TemplateSpec {
+        label: "a",
+        threshold: 1.0,
+        spring_threshold: 0.0,
+        frames: 10,
+        features: &f,
+        spring: &[],
+    }];
+    let parts = |settings| PackParts {
+        lambda: 1.0,
+        epsilon: 1.0,
+        fps: 30.0,
+        settings,
+        joints: &joints,
+        templates: &ts,
+    };
+    let d = Settings::defaults(30.0);
+    let mut buf = [0u8; 256];
+    for count in [0, 5] {
+        assert_eq!(
+            parts(Settings {
+                scale_count: count,
+                ..d
+            })
+            .emit(&mut buf),
+            Err(EmitError::ScaleCount { count })
+        );
+    }
+    assert_eq!(
+        parts(Settings { hop: 0, ..d }).emit(&mut buf),
+        Err(EmitError::Invalid(PackError::BadSetting {
+            offset: 28,
+            setting: SettingTag::Hop
+        }))
+    );
+    assert_eq!(
+        parts(Settings {
+            mode: FeatureMode::Batch,
+            refine: Some(0.5),
+            ..d
+        })
+        .emit(&mut buf),
+        Err(EmitError::Invalid(PackError::BadSetting {
+            offset: 75,
+            setting: SettingTag::Features
+        }))
+    );
+    assert_eq!(
+        parts(Settings {
+            budget: Some(0),
+            ..d
+        })
+        .emit(&mut buf)
+        .map(|n| Pack::<1>::parse(&buf[..n]).unwrap().settings().budget),
+        Ok(None),
+        "a budget of 0 is written as none"
+    );
 }

@@ -9,11 +9,16 @@ use crate::error::{Capacity, PackError};
 use crate::motion::{Feature, JointKind, Sample};
 
 use super::parse::{feature, joint_entry, sample, to_error, walk, Problem};
+use super::settings::Settings;
 use super::wire::{read_u16, FEATURE_LEN, SAMPLE_LEN};
 
-/// The fixed header of a pack, validated.
+/// The header of a pack, validated: the fixed fields and the matcher settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Header {
+    /// The format version (1 or 2).
+    pub version: u16,
+    /// The matcher settings (version 1: [`Settings::defaults`]).
+    pub settings: Settings,
     /// Number of joints J (at least 1).
     pub joints: u16,
     /// Number of templates K.
@@ -54,7 +59,7 @@ pub(super) struct TemplateIndex<'a> {
 /// A validated template pack of at most `K` templates, borrowing its bytes.
 ///
 /// ```
-/// use morphmatch_core::pack::{JointSpec, Pack, PackParts, TemplateSpec};
+/// use morphmatch_core::pack::{JointSpec, Pack, PackParts, Settings, TemplateSpec};
 /// use morphmatch_core::{Feature, JointKind};
 /// let joints = [JointSpec { kind: JointKind::Angle, weight: 1.0, name: "elbow" }];
 /// let keys = [Feature::new([0.0; 3], 0.0, 0.5), Feature::new([90.0, 0.0, 0.0], 1.0, 0.5)];
@@ -63,7 +68,10 @@ pub(super) struct TemplateIndex<'a> {
 ///     label: "wave", threshold: 40.0, spring_threshold: 0.0, frames: 30,
 ///     features: &features, spring: &[],
 /// }];
-/// let parts = PackParts { lambda: 128.0, epsilon: 10.0, fps: 30.0, joints: &joints, templates: &templates };
+/// let settings = Settings { hop: 4, budget: Some(1800), ..Settings::defaults(30.0) };
+/// let parts = PackParts {
+///     lambda: 128.0, epsilon: 10.0, fps: 30.0, settings, joints: &joints, templates: &templates,
+/// };
 /// let mut buf = [0u8; 128];
 /// let n = parts.emit(&mut buf).unwrap();
 /// let pack = Pack::<4>::parse(&buf[..n]).unwrap();
@@ -72,6 +80,8 @@ pub(super) struct TemplateIndex<'a> {
 /// let mut out = [Feature::default(); 8];
 /// assert_eq!(t.features(0, &mut out), Ok(2));
 /// assert_eq!(out[1], keys[1]);
+/// assert_eq!((pack.version(), pack.settings()), (2, settings));
+/// assert_eq!(pack.settings().config().hop, 4);
 /// ```
 #[derive(Debug, Clone)]
 pub struct Pack<'a, const K: usize> {
@@ -104,6 +114,17 @@ impl<'a, const K: usize> Pack<'a, K> {
     /// The fixed header.
     pub fn header(&self) -> &Header {
         &self.header
+    }
+
+    /// The format version the pack was written in (1 or 2).
+    pub fn version(&self) -> u16 {
+        self.header.version
+    }
+
+    /// The matcher settings the pack records (version 1: [`Settings::defaults`] at its fps); a
+    /// matcher over the pack runs with [`Settings::config`].
+    pub fn settings(&self) -> Settings {
+        self.header.settings
     }
 
     /// Number of joints J.

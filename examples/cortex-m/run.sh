@@ -18,8 +18,9 @@ gen=${MORPHMATCH_FW_INPUTS:-$here/generated}
 joints=LeftArm,RightArm,LeftUpLeg,RightUpLeg,LeftLeg,RightLeg
 clips=(07_01 09_01 02_04 06_08)
 # The matcher evaluates every 4th frame (30 Hz at 120 Hz) and spends at most 1,800 units of
-# work a frame (EMD cost-matrix cells; spot --hop, --budget; README "On a microcontroller"),
-# the least that keeps the 8 gestures of an unlimited matcher; both can be overridden.
+# work a frame (EMD cost-matrix cells; templates build --hop, --budget; README "On a
+# microcontroller"), the least that keeps the 8 gestures of an unlimited matcher; both can be
+# overridden. The pack records them: embed, spot and the firmware take them from it.
 budget=${MORPHMATCH_FW_BUDGET:-1800}
 hop=${MORPHMATCH_FW_HOP:-4}
 
@@ -27,15 +28,15 @@ cargo build -j2 --release --bin morphmatch --manifest-path "$root/Cargo.toml"
 bin=$host_target/release/morphmatch
 mkdir -p "$gen"
 "$bin" templates build --manifest "$here/templates.csv" --joints "$joints" --per-label 2 \
-  -o "$gen/templates.mmpk" >"$gen/templates.txt"
+  --hop "$hop" --budget "$budget" -o "$gen/templates.mmpk" >"$gen/templates.txt"
 files=()
 for c in "${clips[@]}"; do files+=("$root/data/cmu-demo/$c.bvh"); done
-"$bin" embed --hop "$hop" --budget "$budget" --templates "$gen/templates.mmpk" --out "$gen" "${files[@]}"
+"$bin" embed --templates "$gen/templates.mmpk" --out "$gen" "${files[@]}"
 
 # The expected events are `spot`'s, line for line (spot exits 1 when a file has no event).
 : >"$gen/spot.jsonl"
 for f in "${files[@]}"; do
-  "$bin" spot --json --hop "$hop" --budget "$budget" --templates "$gen/templates.mmpk" "$f" >>"$gen/spot.jsonl" || [ $? -eq 1 ]
+  "$bin" spot --json --templates "$gen/templates.mmpk" "$f" >>"$gen/spot.jsonl" || [ $? -eq 1 ]
 done
 cmp "$gen/spot.jsonl" "$gen/expected.jsonl"
 echo "expected.jsonl is morphmatch spot --json's output"

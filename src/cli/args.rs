@@ -24,6 +24,8 @@ use crate::motion::weights::{self, Weighting};
 use crate::motion::Clip;
 use crate::retrieval::metric::{Metric, Protocol, RootVelocity, Space};
 use crate::spotting::setup::{MatchSettings, MatcherSettings};
+use crate::spotting::templates::TEMPLATES;
+use morphmatch_core::pack::Pack;
 
 /// An interval of accepted values; its ends are open or closed, an infinite end is open.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -291,39 +293,50 @@ pub struct MatchArgs {
 }
 
 /// The matcher's evaluation and decision flags: those of `spot`, and those `templates build`
-/// calibrates its thresholds with (so that a pack is calibrated as it will be used).
+/// calibrates its thresholds with and records in the pack (so that a pack is used as it was
+/// calibrated). Each is optional: `spot`, `eval-spot`, `watch` and `embed` take a flag left out
+/// from the pack's settings ([`MatcherArgs::over`]), `templates build` from the defaults.
 #[derive(Debug, Clone, Args)]
 pub struct MatcherArgs {
     /// Let every template fire on its own, without competition.
     ///
-    /// By default, events of different templates whose windows overlap by at least
-    /// --overlap of the shorter compete and only the smallest distance/threshold is kept.
-    #[arg(long)]
+    /// By default (and when the pack records competition), events of different templates
+    /// whose windows overlap by at least --overlap of the shorter compete and only the smallest
+    /// distance/threshold is kept.
+    #[arg(long, overrides_with = "compete")]
     pub no_compete: bool,
 
-    /// Seconds an event waits for competitors before it is released.
+    /// Let events of different templates compete (the default unless the pack records
+    /// --no-compete).
+    #[arg(long, overrides_with = "no_compete")]
+    pub compete: bool,
+
+    /// Seconds an event waits for competitors before it is released [default: the pack's, else
+    /// 0.3].
     ///
     /// Adds to the latency of every event.
-    #[arg(long, value_name = "SECONDS", default_value_t = 0.3, value_parser = ranged::<f64>("a number", Interval::NON_NEGATIVE))]
-    pub hold: f64,
+    #[arg(long, value_name = "SECONDS", value_parser = ranged::<f64>("a number", Interval::NON_NEGATIVE))]
+    pub hold: Option<f64>,
 
-    /// Share of the shorter window two events must overlap by to compete.
-    #[arg(long, value_name = "SHARE", default_value_t = 1.0 / 3.0, value_parser = ranged::<f32>("a share", Interval::closed(0.0, 1.0)))]
-    pub overlap: f32,
+    /// Share of the shorter window two events must overlap by to compete [default: the pack's,
+    /// else 1/3].
+    #[arg(long, value_name = "SHARE", value_parser = ranged::<f32>("a share", Interval::closed(0.0, 1.0)))]
+    pub overlap: Option<f32>,
 
-    /// Evaluate every N frames.
+    /// Evaluate every N frames [default: the pack's, else 2].
     ///
     /// A larger hop costs less and decides events up to N - 1 frames later.
-    #[arg(long, value_name = "N", default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=1000))]
-    pub hop: u32,
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub hop: Option<u32>,
 
-    /// Time scales of the template durations, comma-separated (at most 4).
-    #[arg(long, value_name = "SCALES", value_delimiter = ',', default_value = "0.8,1,1.25",
+    /// Time scales of the template durations, comma-separated, at most 4 [default: the pack's,
+    /// else 0.8,1,1.25].
+    #[arg(long, value_name = "SCALES", value_delimiter = ',',
           value_parser = ranged::<f32>("a scale", Interval::open_closed(0.0, 4.0)))]
-    pub scales: Vec<f32>,
+    pub scales: Option<Vec<f32>>,
 
     /// Compute window features by batch Douglas-Peucker instead of incrementally (a check).
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["refine", "incremental"])]
     pub batch: bool,
 
     /// Refined incremental features: simplify the stream at F times the pack's epsilon and
@@ -331,29 +344,35 @@ pub struct MatcherArgs {
     ///
     /// The smaller F, the nearer the events are to --batch's, at the price of more key points
     /// (too many is an error) and a Douglas-Peucker pass per window and joint.
-    #[arg(long, value_name = "F", value_parser = ranged::<f32>("a fraction", Interval::open_closed(0.0, 1.0)), conflicts_with = "batch")]
+    #[arg(long, value_name = "F", value_parser = ranged::<f32>("a fraction", Interval::open_closed(0.0, 1.0)), conflicts_with = "incremental")]
     pub refine: Option<f32>,
 
+    /// Plain incremental features, neither --batch nor --refine (the default unless the pack
+    /// records one of them).
+    #[arg(long)]
+    pub incremental: bool,
+
     /// Compare a window with a template only when its motion is within this factor of the
-    /// template's (0: every window, the paper's rule).
+    /// template's, 0: every window, the paper's rule [default: the pack's, else 2].
     ///
     /// Motion: the weighted sum over joints of the path length through the key points. A rest
     /// pose between gestures moves far less than a gesture's template, so it is skipped instead
     /// of matching a small gesture by accident.
-    #[arg(long, value_name = "G", default_value_t = 2.0, value_parser = motion_gate)]
-    pub motion_gate: f32,
+    #[arg(long, value_name = "G", value_parser = motion_gate)]
+    pub motion_gate: Option<f32>,
 
-    /// Spend at most N units of evaluation work in one frame (0: no limit).
+    /// Spend at most N units of evaluation work in one frame, 0: no limit [default: the pack's,
+    /// else 0].
     ///
     /// A unit is an EMD cost-matrix cell (set-up or pricing), with a charge per key point for
     /// window features. An evaluation the budget stops carries on at the next frames, down to
     /// one EMD's pivots, so no frame costs much more than N units: for a real-time part (the
-    /// Cortex-M4F example runs with 1,800 and hop 4). Hop
+    /// Cortex-M4F example's pack records 1,800 and hop 4). Hop
     /// boundaries that arrive meanwhile are queued and evaluated later on the same windows, so
     /// the events are an unlimited matcher's, decided up to 4 hops later; when the stream's
     /// work stays above the budget, evaluations are dropped (counted on stderr).
-    #[arg(long, value_name = "N", default_value_t = 0)]
-    pub budget: u32,
+    #[arg(long, value_name = "N")]
+    pub budget: Option<u32>,
 }
 
 impl Default for MatchArgs {
@@ -490,22 +509,118 @@ impl ProtocolArgs {
 }
 
 impl MatcherArgs {
-    /// The matcher settings these flags give.
+    /// The matcher settings these flags give over the defaults (`templates build`).
     pub fn settings(&self) -> MatcherSettings {
-        MatcherSettings {
-            compete: !self.no_compete,
-            hold_s: self.hold,
-            overlap: self.overlap,
-            hop: self.hop,
-            scales: self.scales.clone(),
-            batch: self.batch,
-            refine: self.refine,
-            motion_gate: self.motion_gate,
-            budget: self.budget,
-        }
+        self.over(&MatcherSettings::default(), 0.0).0
     }
 
-    /// The matcher configuration these flags give for a stream at `fps`, with the EMD metric.
+    /// The matcher settings these flags give over `base` (a pack's settings, at `fps`), and
+    /// one line per flag that changes a setting of `base`: the setting, `base`'s value and the
+    /// flag's.
+    pub fn over(&self, base: &MatcherSettings, fps: f64) -> (MatcherSettings, Vec<String>) {
+        let mut s = base.clone();
+        let mut changed = Vec::new();
+        let mut note = |name: &str, pack: String, flag: String| {
+            changed.push(format!(
+                "{name}: the pack records {pack}, the flag gives {flag}"
+            ));
+        };
+        let compete = match (self.compete, self.no_compete) {
+            (true, _) => Some(true),
+            (_, true) => Some(false),
+            _ => None,
+        };
+        let on_off = |b: bool| if b { "--compete" } else { "--no-compete" }.to_string();
+        if let Some(c) = compete.filter(|&c| c != base.compete) {
+            note("competition", on_off(base.compete), on_off(c));
+            s.compete = c;
+        }
+        if let Some(h) = self.hold {
+            let secs = |v: f64, frames: u32| format!("{v} s ({frames} frames)");
+            let (was, now) = (base.hold_frames(fps), (h * fps).round() as u32);
+            if now != was || fps == 0.0 && h != base.hold_s {
+                note(
+                    "hold",
+                    secs(base.hold_s, was),
+                    format!("--hold {}", secs(h, now)),
+                );
+            }
+            s.hold_s = h;
+        }
+        if let Some(o) = self.overlap.filter(|&o| o != base.overlap) {
+            note(
+                "overlap",
+                base.overlap.to_string(),
+                format!("--overlap {o}"),
+            );
+            s.overlap = o;
+        }
+        if let Some(h) = self.hop.filter(|&h| h != base.hop) {
+            note("hop", base.hop.to_string(), format!("--hop {h}"));
+            s.hop = h;
+        }
+        if let Some(sc) = self.scales.as_ref().filter(|sc| **sc != base.scales) {
+            let list = |v: &[f32]| v.iter().map(f32::to_string).collect::<Vec<_>>().join(",");
+            note(
+                "scales",
+                list(&base.scales),
+                format!("--scales {}", list(sc)),
+            );
+            s.scales = sc.clone();
+        }
+        let features = if self.batch {
+            Some((true, None))
+        } else if let Some(f) = self.refine {
+            Some((false, Some(f)))
+        } else if self.incremental {
+            Some((false, None))
+        } else {
+            None
+        };
+        let mode = |(batch, refine): (bool, Option<f32>)| match (batch, refine) {
+            (true, _) => "--batch".to_string(),
+            (false, Some(f)) => format!("--refine {f}"),
+            (false, None) => "--incremental".to_string(),
+        };
+        if let Some(f) = features.filter(|&f| f != (base.batch, base.refine)) {
+            note("features", mode((base.batch, base.refine)), mode(f));
+            (s.batch, s.refine) = f;
+        }
+        let gate = |g: f32| {
+            if g == 0.0 {
+                "0 (off)".to_string()
+            } else {
+                g.to_string()
+            }
+        };
+        if let Some(g) = self.motion_gate.filter(|&g| g != base.motion_gate) {
+            note(
+                "motion gate",
+                gate(base.motion_gate),
+                format!("--motion-gate {}", gate(g)),
+            );
+            s.motion_gate = g;
+        }
+        let budget = |b: u32| {
+            if b == 0 {
+                "0 (none)".to_string()
+            } else {
+                b.to_string()
+            }
+        };
+        if let Some(b) = self.budget.filter(|&b| b != base.budget) {
+            note(
+                "budget",
+                budget(base.budget),
+                format!("--budget {}", budget(b)),
+            );
+            s.budget = b;
+        }
+        (s, changed)
+    }
+
+    /// The matcher configuration these flags give over the defaults for a stream at `fps`,
+    /// with the EMD metric.
     ///
     /// # Errors
     /// No scale, or more than the core's `MAX_SCALES`.
@@ -515,20 +630,44 @@ impl MatcherArgs {
 }
 
 impl MatchArgs {
-    /// The spotting settings these flags give.
+    /// The spotting settings these flags give over the defaults.
     pub fn settings(&self) -> MatchSettings {
-        MatchSettings {
+        self.settings_over(&MatcherSettings::default(), 0.0).0
+    }
+
+    /// The spotting settings these flags give over a pack's matcher settings (at `fps`), and
+    /// the lines of [`MatcherArgs::over`].
+    pub fn settings_over(&self, base: &MatcherSettings, fps: f64) -> (MatchSettings, Vec<String>) {
+        let (matcher, changed) = self.matcher.over(base, fps);
+        let settings = MatchSettings {
             metric: match self.metric {
                 MetricArg::Emd => MatcherMetric::Emd,
                 MetricArg::Spring => MatcherMetric::Spring,
             },
             threshold_scale: self.threshold_scale,
-            matcher: self.matcher.settings(),
+            matcher,
+        };
+        (settings, changed)
+    }
+
+    /// The spotting settings for `pack` (read from `path`): the pack's matcher settings, each
+    /// flag given overriding its own. A flag that changes a setting a version 2 pack records
+    /// says so on stderr, one line each (`morphmatch: PACK: hop: the pack records 4, the flag
+    /// gives --hop 2`); a version 1 pack records none, its settings are the defaults.
+    pub fn for_pack(&self, pack: &Pack<'_, TEMPLATES>, path: &Path) -> MatchSettings {
+        let fps = f64::from(pack.fps());
+        let base = MatcherSettings::from_pack(&pack.settings(), fps);
+        let (settings, changed) = self.settings_over(&base, fps);
+        if pack.version() >= 2 {
+            for line in changed {
+                eprintln!("morphmatch: {}: {line}", path.display());
+            }
         }
+        settings
     }
 }
 
-/// The matcher configuration of the spotting flags, for a stream at `fps`.
+/// The matcher configuration of the spotting flags over the defaults, for a stream at `fps`.
 ///
 /// # Errors
 /// No scale, or more than the core's `MAX_SCALES`.
@@ -543,6 +682,78 @@ mod tests {
     #[test]
     fn flag_defaults_are_the_spotting_defaults() {
         assert_eq!(MatchArgs::default().settings(), MatchSettings::default());
+    }
+
+    fn args(flags: &[&str]) -> MatchArgs {
+        #[derive(clap::Parser)]
+        struct Only {
+            #[command(flatten)]
+            m: MatchArgs,
+        }
+        let argv = std::iter::once("morphmatch").chain(flags.iter().copied());
+        <Only as clap::Parser>::try_parse_from(argv).unwrap().m
+    }
+
+    #[test]
+    fn flags_override_a_packs_settings_and_name_each_change() {
+        let pack = MatcherSettings {
+            compete: false,
+            hold_s: 0.5,
+            hop: 4,
+            scales: vec![1.0],
+            refine: Some(0.5),
+            motion_gate: 0.0,
+            budget: 1800,
+            ..MatcherSettings::default()
+        };
+        let (same, changed) = args(&[]).settings_over(&pack, 30.0);
+        assert_eq!((same.matcher, changed), (pack.clone(), vec![]));
+        // A flag equal to the pack's setting changes nothing and says nothing.
+        let (_, changed) =
+            args(&["--hop", "4", "--no-compete", "--budget", "1800"]).settings_over(&pack, 30.0);
+        assert!(changed.is_empty(), "{changed:?}");
+        let (s, changed) = args(&[
+            "--hop",
+            "2",
+            "--compete",
+            "--hold",
+            "0.3",
+            "--overlap",
+            "0.5",
+            "--scales",
+            "0.8,1",
+            "--incremental",
+            "--motion-gate",
+            "2",
+            "--budget",
+            "0",
+        ])
+        .settings_over(&pack, 30.0);
+        assert_eq!(
+            changed,
+            [
+                "competition: the pack records --no-compete, the flag gives --compete",
+                "hold: the pack records 0.5 s (15 frames), the flag gives --hold 0.3 s (9 frames)",
+                "overlap: the pack records 0.33333334, the flag gives --overlap 0.5",
+                "hop: the pack records 4, the flag gives --hop 2",
+                "scales: the pack records 1, the flag gives --scales 0.8,1",
+                "features: the pack records --refine 0.5, the flag gives --incremental",
+                "motion gate: the pack records 0 (off), the flag gives --motion-gate 2",
+                "budget: the pack records 1800, the flag gives --budget 0 (none)",
+            ]
+        );
+        let m = s.matcher;
+        assert_eq!(
+            (m.compete, m.hop, m.refine, m.motion_gate, m.budget),
+            (true, 2, None, 2.0, 0)
+        );
+        assert_eq!(m.scales, [0.8, 1.0]);
+        let (s, changed) = args(&["--batch"]).settings_over(&pack, 30.0);
+        assert_eq!((s.matcher.batch, s.matcher.refine), (true, None));
+        assert_eq!(
+            changed,
+            ["features: the pack records --refine 0.5, the flag gives --batch"]
+        );
     }
 
     #[test]

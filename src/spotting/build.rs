@@ -39,7 +39,7 @@ use std::collections::BTreeMap;
 use morphmatch_core::dtw::FrameMetric;
 use morphmatch_core::error::SpringError;
 use morphmatch_core::motion::{JointKind, Sample};
-use morphmatch_core::pack::{JointSpec, PackParts, TemplateSpec};
+use morphmatch_core::pack::{JointSpec, PackParts, Settings as PackSettings, TemplateSpec};
 use morphmatch_core::spring::Spring;
 use morphmatch_core::Feature;
 
@@ -542,11 +542,20 @@ pub fn build(examples: &[Example], s: &Settings) -> Result<Built, Error> {
     })
 }
 
-/// The pack of a template set (the core's emitter, [`PackParts::emit`]).
+/// The pack of a template set with the default matcher settings ([`emit_with`]).
 ///
 /// # Errors
 /// A value the format does not allow (the core's [`morphmatch_core::error::EmitError`]).
 pub fn emit(set: &TemplateSet) -> Result<Vec<u8>, Error> {
+    emit_with(set, &PackSettings::defaults(set.fps as f32))
+}
+
+/// The pack of a template set recording the matcher settings `settings` (the core's emitter,
+/// [`PackParts::emit`]).
+///
+/// # Errors
+/// A value the format does not allow (the core's [`morphmatch_core::error::EmitError`]).
+pub fn emit_with(set: &TemplateSet, settings: &PackSettings) -> Result<Vec<u8>, Error> {
     let joints: Vec<JointSpec> = set
         .names
         .iter()
@@ -576,6 +585,7 @@ pub fn emit(set: &TemplateSet) -> Result<Vec<u8>, Error> {
         lambda: set.lambda,
         epsilon: set.epsilon,
         fps: set.fps as f32,
+        settings: *settings,
         joints: &joints,
         templates: &specs,
     };

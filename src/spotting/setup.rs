@@ -3,15 +3,20 @@
 //! settings ([`MatchSettings`]) turned into the core's [`MatcherConfig`].
 //!
 //! `spot`, `eval-spot`, `watch`, `embed`, `templates build`'s calibration, the live pipeline and
-//! the demo all set their matchers up here, so they match alike. The defaults of
-//! [`MatchSettings`] are those of the command line's matcher flags.
+//! the demo all set their matchers up here, so they match alike. A pack records the matcher
+//! settings its thresholds were calibrated with ([`MatcherSettings::from_pack`]; a version 1
+//! pack the defaults); the defaults of [`MatchSettings`] are the core's
+//! ([`morphmatch_core::pack::Settings::defaults`]), those of a pack without settings.
 
 use std::path::Path;
 
 use morphmatch_core::matcher::{
     Competition, FeatureMode, MatcherConfig, Metric, Templates, MAX_SCALES,
 };
-use morphmatch_core::pack::Pack;
+use morphmatch_core::pack::{
+    Pack, Settings, DEFAULT_HOLD_SECONDS, DEFAULT_HOP, DEFAULT_MOTION_GATE, DEFAULT_OVERLAP,
+    DEFAULT_SCALES,
+};
 
 use crate::error::Error;
 use crate::motion::Clip;
@@ -92,23 +97,64 @@ pub struct MatcherSettings {
 }
 
 impl Default for MatcherSettings {
-    /// The defaults of `spot`'s flags.
+    /// The core's default settings (those of a pack without settings).
     fn default() -> Self {
         MatcherSettings {
             compete: true,
-            hold_s: 0.3,
-            overlap: 1.0 / 3.0,
-            hop: 2,
-            scales: vec![0.8, 1.0, 1.25],
+            hold_s: DEFAULT_HOLD_SECONDS,
+            overlap: DEFAULT_OVERLAP,
+            hop: DEFAULT_HOP,
+            scales: DEFAULT_SCALES.to_vec(),
             batch: false,
             refine: None,
-            motion_gate: 2.0,
+            motion_gate: DEFAULT_MOTION_GATE,
             budget: 0,
         }
     }
 }
 
 impl MatcherSettings {
+    /// The settings a pack records, for templates cut at `fps` (the hold from frames to
+    /// seconds).
+    pub fn from_pack(s: &Settings, fps: f64) -> MatcherSettings {
+        MatcherSettings {
+            compete: s.compete,
+            hold_s: f64::from(s.hold) / fps,
+            overlap: s.overlap,
+            hop: s.hop,
+            scales: s.scales().to_vec(),
+            batch: s.mode == FeatureMode::Batch,
+            refine: s.refine,
+            motion_gate: s.motion_gate.unwrap_or(0.0),
+            budget: s.budget.unwrap_or(0),
+        }
+    }
+
+    /// The settings to record in a pack of templates cut at `fps`.
+    ///
+    /// # Errors
+    /// No scale, or more than [`MAX_SCALES`].
+    pub fn pack_settings(&self, fps: f64) -> Result<Settings, Error> {
+        let cfg = self.config(fps)?;
+        Ok(Settings {
+            hop: cfg.hop,
+            scales: cfg.scales,
+            scale_count: cfg.scale_count,
+            compete: self.compete,
+            hold: self.hold_frames(fps),
+            overlap: self.overlap,
+            motion_gate: cfg.motion_gate,
+            budget: cfg.budget,
+            mode: cfg.mode,
+            refine: cfg.refine,
+        })
+    }
+
+    /// The hold in frames at `fps`, as [`MatcherSettings::config`] rounds it.
+    pub fn hold_frames(&self, fps: f64) -> u32 {
+        (self.hold_s * fps).round() as u32
+    }
+
     /// The matcher configuration for a stream at `fps`, with the EMD metric.
     ///
     /// # Errors
@@ -116,7 +162,7 @@ impl MatcherSettings {
     pub fn config(&self, fps: f64) -> Result<MatcherConfig, Error> {
         let mut cfg = scales_config(self.hop, &self.scales, self.batch)?;
         cfg.compete = self.compete.then(|| Competition {
-            hold: (self.hold_s * fps).round() as u32,
+            hold: self.hold_frames(fps),
             overlap: self.overlap,
         });
         cfg.motion_gate = (self.motion_gate > 0.0).then_some(self.motion_gate);
@@ -183,4 +229,38 @@ pub fn scales_config(hop: u32, scales: &[f32], batch: bool) -> Result<MatcherCon
     };
     cfg.scales[..scales.len()].copy_from_slice(scales);
     Ok(cfg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_defaults_are_the_cores_and_a_packs_settings_round_trip() {
+        for fps in [30.0, 120.0, 29.97] {
+            let d = MatcherSettings::default();
+            assert_eq!(
+                d.config(fps).unwrap(),
+                Settings::defaults(fps as f32).config()
+            );
+            assert_eq!(
+                d.pack_settings(fps).unwrap(),
+                Settings::defaults(fps as f32)
+            );
+            let custom = MatcherSettings {
+                compete: false,
+                hold_s: 0.55,
+                hop: 4,
+                scales: vec![1.0],
+                refine: Some(0.5),
+                motion_gate: 0.0,
+                budget: 1800,
+                ..d
+            };
+            let s = custom.pack_settings(fps).unwrap();
+            let back = MatcherSettings::from_pack(&s, fps);
+            assert_eq!(back.config(fps).unwrap(), custom.config(fps).unwrap());
+            assert_eq!(back.pack_settings(fps).unwrap(), s);
+        }
+    }
 }

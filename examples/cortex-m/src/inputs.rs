@@ -1,9 +1,8 @@
 //! The firmware's inputs as `morphmatch embed` writes them (`src/cli/commands/embed.rs` documents the
-//! layouts): `stream.bin`, the matcher settings and the recordings' frames, and `expected.bin`,
+//! layouts): `stream.bin`, the recordings' frames, and `expected.bin`,
 //! the events the host's `spot` found. Little-endian fixed-size records read in place from
 //! flash: no allocation, no copy; every length is checked, a bad input is an error.
 
-use morphmatch_core::matcher::{Competition, MatcherConfig, MAX_SCALES};
 use morphmatch_core::motion::{Instant, Sample};
 
 /// Why an input does not decode.
@@ -66,8 +65,6 @@ pub struct Stream<'a> {
     pub joints: usize,
     /// How many recordings follow.
     pub recordings: u16,
-    /// The matcher settings the host's `spot` ran with.
-    pub config: MatcherConfig,
     rest: Reader<'a>,
 }
 
@@ -82,45 +79,21 @@ pub struct Recording<'a> {
 }
 
 impl<'a> Stream<'a> {
-    /// Check the header of `bytes` and decode the matcher settings.
+    /// Check the header of `bytes`.
     pub fn parse(bytes: &'a [u8]) -> Result<Self, Bad> {
         let mut r = Reader::new(bytes);
         if r.take(4)? != b"MMFS" {
             return Err("stream.bin: bad magic");
         }
-        if r.u16()? != 3 {
+        if r.u16()? != 4 {
             return Err("stream.bin: unsupported version");
         }
         let joints = usize::from(r.u16()?);
         let recordings = r.u16()?;
         r.u16()?;
-        let hop = r.u32()?;
-        let scale_count = usize::from(r.u8()?);
-        let compete = r.u8()?;
-        r.u16()?;
-        let mut scales = [0.0; MAX_SCALES];
-        for s in &mut scales {
-            *s = r.f32()?;
-        }
-        let hold = r.u32()?;
-        let overlap = r.f32()?;
-        let refractory = r.u32()?;
-        let gate = r.f32()?;
-        let budget = r.u32()?;
-        let config = MatcherConfig {
-            hop,
-            scales,
-            scale_count,
-            refractory: (refractory != u32::MAX).then_some(refractory),
-            compete: (compete != 0).then_some(Competition { hold, overlap }),
-            motion_gate: (gate > 0.0).then_some(gate),
-            budget: (budget > 0).then_some(budget),
-            ..MatcherConfig::default()
-        };
         Ok(Stream {
             joints,
             recordings,
-            config,
             rest: r,
         })
     }

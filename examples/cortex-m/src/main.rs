@@ -1,8 +1,9 @@
 //! # morphmatch's core on a Cortex-M4F
 //!
 //! Runs under QEMU's `mps2-an386` board (README, "On a microcontroller"). It embeds a template
-//! pack and recorded streams written by `morphmatch embed` (`build.rs` finds them), feeds every
-//! frame to the core's streaming matcher at a small part's capacities (6 joints, a 256-frame
+//! pack and recorded streams written by `morphmatch embed` (`build.rs` finds them), sets the
+//! core's streaming matcher up with the settings the pack records (`Pack::settings`), feeds every
+//! frame to it at a small part's capacities (6 joints, a 256-frame
 //! window, 32 key points per joint, 8 templates), prints each event over semihosting and checks
 //! it against the event the host's `morphmatch spot` found: the same template, window and
 //! decision time, distance, ratio and scale within 1e-4 relative. It exits 0 only when every
@@ -141,7 +142,8 @@ fn run() -> Result<bool, ()> {
     let mut frame = [[0.0f32; 3]; JOINTS];
     let mut released = [None; TEMPLATES];
     let joints = stream.joints;
-    let hop = u64::from(stream.config.hop.max(1));
+    let config = pack.settings().config();
+    let hop = u64::from(config.hop.max(1));
     let (mut windows, mut abandoned) = (0u64, 0u64);
     let (mut build_stack, mut frames_stack) = (0usize, 0usize);
     for _ in 0..stream.recordings {
@@ -162,7 +164,7 @@ fn run() -> Result<bool, ()> {
         );
         paint_stack();
         // Borrowed where `build` wrote it, not moved out of the result: one copy on the stack.
-        let mut built = build(&pack, stream.config);
+        let mut built = build(&pack, config);
         let m = match &mut built {
             Ok(m) => m,
             Err(e) => fail!("matcher: {}", e),
@@ -246,7 +248,7 @@ fn run() -> Result<bool, ()> {
         "instructions per frame over {} frames (hop {}, budget {}): median {}, p90 {}, max {}, mean {}",
         logged,
         hop,
-        stream.config.budget.map_or(0, |b| b),
+        config.budget.map_or(0, |b| b),
         ins(nth_of_two(other, eval, logged / 2)),
         ins(nth_of_two(other, eval, logged * 9 / 10)),
         ins(other.last().copied().unwrap_or(0)).max(ins(eval.last().copied().unwrap_or(0))),

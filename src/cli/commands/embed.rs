@@ -3,8 +3,11 @@
 //! frames the firmware feeds to the core's matcher, and the events the host's `spot` finds in
 //! them, so that the firmware can prove it fires the same events.
 //!
-//! The expected events come from `spot`'s own code path (the same reading flags, [`conform`],
-//! [`matcher_config`], [`new_matcher`], [`replay`]); `expected.jsonl` holds them as
+//! The matcher runs with the pack's settings, each flag given overriding its own (as `spot`,
+//! [`MatchArgs::for_pack`]), and the firmware's pack records the settings it ran with: the
+//! firmware sets its matcher up from them ([`Settings::config`]). The expected events come from
+//! `spot`'s own code path (the same reading flags, [`conform`], [`new_matcher`], [`replay`]);
+//! `expected.jsonl` holds them as
 //! `morphmatch spot --json` prints them, one file after the other. Before writing, the command
 //! replays the written frames through a matcher of the firmware's capacities ([`FirmwareMatcher`]:
 //! 6 joints, a 256-frame window, 32 key points, 8 templates) and fails unless it gives the same
@@ -16,14 +19,12 @@
 //! # Files written to DIR (all little-endian)
 //!
 //! `pack.mmpk`: the pack without its templates' raw frames for SPRING (the firmware runs the
-//! EMD only, so they would be flash it never reads; everything else is the pack's, and `spot`
-//! on either gives the same events). `stream.bin`:
+//! EMD only, so they would be flash it never reads), recording the matcher settings the
+//! expected events were found with; everything else is the pack's, and `spot` on either gives
+//! the same events. `stream.bin`:
 //!
 //! ```text
-//! magic "MMFS" | version u16 = 3 | joints u16 (J) | recordings u16 | reserved u16 = 0
-//! hop u32 | scale_count u8 | compete u8 (0/1) | reserved u16 = 0 | scales 4 x f32
-//! | hold u32 (frames) | overlap f32 | refractory u32 (frames; 0xFFFF_FFFF: half a template)
-//! | motion_gate f32 (0: off) | budget u32 (0: none)
+//! magic "MMFS" | version u16 = 4 | joints u16 (J) | recordings u16 | reserved u16 = 0
 //! per recording: name_len u8 | name (UTF-8) | frames u32
 //!                | per frame: time_us i64 | J x (x, y, z) f32   (the values `spot` feeds)
 //! ```
@@ -44,11 +45,11 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use morphmatch_core::error::StreamError;
-use morphmatch_core::matcher::{FeatureMode, Matcher, MatcherConfig, Metric};
+use morphmatch_core::matcher::{Matcher, Metric};
 use morphmatch_core::motion::{Feature, Instant, Sample};
-use morphmatch_core::pack::Pack;
+use morphmatch_core::pack::{Pack, Settings};
 
-use crate::cli::args::{matcher_config, MatchArgs, MetricArg, ReadArgs};
+use crate::cli::args::{MatchArgs, ReadArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
 use crate::spotting::setup::{conform, pack_joint_names, parse_pack, read_pack_bytes};
@@ -75,9 +76,8 @@ pub const STREAM_MAGIC: &[u8; 4] = b"MMFS";
 pub const EXPECTED_MAGIC: &[u8; 4] = b"MMFE";
 /// Version of `expected.bin`.
 pub const VERSION: u16 = 1;
-/// The version of `stream.bin` (2: the motion gate after the refractory period; 3: the budget
-/// after the gate).
-pub const STREAM_VERSION: u16 = 3;
+/// The version of `stream.bin` (4: the matcher settings are the pack's, not the stream's).
+pub const STREAM_VERSION: u16 = 4;
 
 /// Arguments of `embed`.
 #[derive(Debug, Args)]
@@ -116,19 +116,21 @@ struct FirmwareRecording {
 
 /// Run `embed`.
 pub fn run(a: &EmbedArgs) -> Result<u8, Error> {
-    if a.matching.metric != MetricArg::Emd
-        || a.matching.matcher.batch
-        || a.matching.threshold_scale != 1.0
-    {
-        return Err(Error::new(
-            "the firmware runs the EMD metric with incremental features and the pack's \
-             thresholds: --metric spring, --batch and --threshold-scale are not supported",
-        ));
-    }
     let original = read_pack_bytes(&a.templates)?;
     let pack = parse_pack(&original, &a.templates)?;
     let ctx = a.templates.display().to_string();
-    let bytes = emd_only(&pack).map_err(|e| e.context(ctx.clone()))?;
+    let settings = a.matching.for_pack(&pack, &a.templates);
+    if settings.metric != Metric::Emd || settings.matcher.batch || settings.threshold_scale != 1.0 {
+        return Err(Error::new(
+            "the firmware runs the EMD metric with incremental features and the pack's \
+             thresholds: --metric spring, batch features (--batch, or a pack that records \
+             them) and --threshold-scale are not supported",
+        ));
+    }
+    let fps = f64::from(pack.fps());
+    let cfg = settings.config(fps)?;
+    let recorded = settings.matcher.pack_settings(fps)?;
+    let bytes = emd_only(&pack, &recorded).map_err(|e| e.context(ctx.clone()))?;
     let fw_pack = Pack::<FW_TEMPLATES>::parse(&bytes).map_err(|e| {
         Error::new(e).context(format!(
             "{ctx}: the firmware holds {FW_TEMPLATES} templates"
@@ -141,15 +143,13 @@ pub fn run(a: &EmbedArgs) -> Result<u8, Error> {
         )));
     }
     let names = pack_joint_names(&pack);
-    let fps = f64::from(pack.fps());
-    let cfg = matcher_config(&a.matching, fps)?;
     let mut recordings = Vec::with_capacity(a.files.len());
     for file in &a.files {
         // `spot`'s code path, step by step (cli/commands/spot.rs, `run`).
         let shown = file.display().to_string();
         let clip = a.read.with_kinect_default().read(file)?;
         let clip = conform(&clip, &pack, &names, fps).map_err(|e| e.context(shown.clone()))?;
-        let set = WithThresholds::scaled(&pack, a.matching.threshold_scale);
+        let set = WithThresholds::scaled(&pack, settings.threshold_scale);
         let mut matcher = new_matcher(&set, cfg).map_err(|e| Error::new(e).context(ctx.clone()))?;
         let out = replay(&mut matcher, &clip).map_err(|e| Error::new(e).context(shown.clone()))?;
         let frames = (0..clip.frame_count())
@@ -172,7 +172,7 @@ pub fn run(a: &EmbedArgs) -> Result<u8, Error> {
     }
     let mut worst = 0.0f32;
     for r in &recordings {
-        let micro = firmware_replay(&fw_pack, cfg, &r.frames).map_err(|e| {
+        let micro = firmware_replay(&fw_pack, &r.frames).map_err(|e| {
             Error::new(e).context(format!(
                 "{}: the firmware's matcher ({FW_JOINTS} joints, {FW_WINDOW} frames, \
                  {FW_POINTS} points, {FW_TEMPLATES} templates)",
@@ -186,7 +186,7 @@ pub fn run(a: &EmbedArgs) -> Result<u8, Error> {
     write(&a.out.join("pack.mmpk"), &bytes)?;
     write(
         &a.out.join("stream.bin"),
-        &stream_bytes(&recordings, pack.joints(), &cfg)?,
+        &stream_bytes(&recordings, pack.joints())?,
     )?;
     write(&a.out.join("expected.bin"), &expected_bytes(&recordings)?)?;
     let mut jsonl = Vec::new();
@@ -219,10 +219,9 @@ pub fn run(a: &EmbedArgs) -> Result<u8, Error> {
     Ok(EXIT_OK)
 }
 
-/// The frames through a matcher of the firmware's capacities, as the firmware feeds them.
 /// The pack `pack` re-emitted without the templates' SPRING frames (their SPRING thresholds
-/// stay, unused): what the EMD firmware embeds.
-fn emd_only<const K: usize>(pack: &Pack<'_, K>) -> Result<Vec<u8>, Error> {
+/// stay, unused) and recording `settings`: what the EMD firmware embeds.
+fn emd_only<const K: usize>(pack: &Pack<'_, K>, settings: &Settings) -> Result<Vec<u8>, Error> {
     let joints = pack.joints();
     let infos: Vec<_> = (0..joints).filter_map(|j| pack.joint(j)).collect();
     let mut templates = Vec::with_capacity(pack.templates());
@@ -246,23 +245,27 @@ fn emd_only<const K: usize>(pack: &Pack<'_, K>) -> Result<Vec<u8>, Error> {
             spring_threshold: t.spring_threshold(),
         });
     }
-    crate::spotting::build::emit(&TemplateSet {
-        names: infos.iter().map(|i| i.name.to_string()).collect(),
-        kinds: infos.iter().map(|i| i.kind).collect(),
-        weights: infos.iter().map(|i| i.weight).collect(),
-        lambda: pack.lambda(),
-        epsilon: pack.epsilon(),
-        fps: f64::from(pack.fps()),
-        templates,
-    })
+    crate::spotting::build::emit_with(
+        &TemplateSet {
+            names: infos.iter().map(|i| i.name.to_string()).collect(),
+            kinds: infos.iter().map(|i| i.kind).collect(),
+            weights: infos.iter().map(|i| i.weight).collect(),
+            lambda: pack.lambda(),
+            epsilon: pack.epsilon(),
+            fps: f64::from(pack.fps()),
+            templates,
+        },
+        settings,
+    )
 }
 
+/// The frames through a matcher of the firmware's capacities with the pack's settings, as the
+/// firmware sets it up and feeds it.
 fn firmware_replay(
     pack: &Pack<'_, FW_TEMPLATES>,
-    cfg: MatcherConfig,
     frames: &[(i64, Vec<Sample>)],
 ) -> Result<Vec<SpotEvent>, StreamError> {
-    let mut m = Box::new(FirmwareMatcher::new(pack, cfg)?);
+    let mut m = Box::new(FirmwareMatcher::new(pack, pack.settings().config())?);
     let mut out = Vec::new();
     for (t, joints) in frames {
         match m.feed(Instant::from_micros(*t), joints) {
@@ -335,31 +338,13 @@ fn u32_of(n: usize, what: &str) -> Result<u32, Error> {
 }
 
 /// `stream.bin` (module docs).
-fn stream_bytes(
-    recs: &[FirmwareRecording],
-    joints: usize,
-    cfg: &MatcherConfig,
-) -> Result<Vec<u8>, Error> {
-    debug_assert!(cfg.mode == FeatureMode::Incremental && cfg.metric == Metric::Emd);
+fn stream_bytes(recs: &[FirmwareRecording], joints: usize) -> Result<Vec<u8>, Error> {
     let mut b = Vec::new();
     b.extend_from_slice(STREAM_MAGIC);
     b.extend_from_slice(&STREAM_VERSION.to_le_bytes());
     b.extend_from_slice(&u16_of(joints, "joints")?.to_le_bytes());
     b.extend_from_slice(&u16_of(recs.len(), "recordings")?.to_le_bytes());
     b.extend_from_slice(&0u16.to_le_bytes());
-    b.extend_from_slice(&cfg.hop.to_le_bytes());
-    b.push(cfg.scale_count as u8);
-    b.push(u8::from(cfg.compete.is_some()));
-    b.extend_from_slice(&0u16.to_le_bytes());
-    for s in cfg.scales {
-        b.extend_from_slice(&s.to_le_bytes());
-    }
-    let c = cfg.compete.unwrap_or_default();
-    b.extend_from_slice(&c.hold.to_le_bytes());
-    b.extend_from_slice(&c.overlap.to_le_bytes());
-    b.extend_from_slice(&cfg.refractory.unwrap_or(u32::MAX).to_le_bytes());
-    b.extend_from_slice(&cfg.motion_gate.unwrap_or(0.0).to_le_bytes());
-    b.extend_from_slice(&cfg.budget.unwrap_or(0).to_le_bytes());
     for r in recs {
         let name = r.name.as_bytes();
         let len = u8::try_from(name.len())
@@ -430,9 +415,15 @@ mod tests {
         };
         let bytes = crate::spotting::build::emit(&set).unwrap();
         let pack = Pack::<8>::parse(&bytes).unwrap();
-        let small = emd_only(&pack).unwrap();
+        let settings = Settings {
+            hop: 4,
+            budget: Some(1800),
+            ..pack.settings()
+        };
+        let small = emd_only(&pack, &settings).unwrap();
         assert!(small.len() < bytes.len());
         let fw = Pack::<8>::parse(&small).unwrap();
+        assert_eq!(fw.settings(), settings);
         let (mut a, mut b) = ([Feature::default(); 8], [Feature::default(); 8]);
         assert_eq!(fw.joints(), 2);
         assert_eq!((fw.lambda(), fw.epsilon(), fw.fps()), (128.0, 10.0, 120.0));
@@ -493,10 +484,9 @@ mod tests {
             i64::from_le_bytes(e[12 + 16..12 + 24].try_into().unwrap()),
             8333
         );
-        let cfg = MatcherConfig::default();
-        let s = stream_bytes(&[r], 2, &cfg).unwrap();
-        // Header 12 + matcher 44, name 2, count 4, two frames of 8 + 2 x 12 bytes.
-        assert_eq!(s.len(), 12 + 44 + 2 + 4 + 2 * (8 + 24));
+        let s = stream_bytes(&[r], 2).unwrap();
+        // Header 12, name 2, count 4, two frames of 8 + 2 x 12 bytes.
+        assert_eq!(s.len(), 12 + 2 + 4 + 2 * (8 + 24));
         assert_eq!(&s[4..6], &STREAM_VERSION.to_le_bytes());
     }
 }

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use morphmatch_core::matcher::Templates;
 
-use crate::cli::args::{matcher_config, MatchArgs, ReadArgs};
+use crate::cli::args::{MatchArgs, ReadArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
 use crate::spotting::calibrate::{detections, spot_all, sweep, Recording, Sweep};
@@ -139,10 +139,11 @@ pub fn run(a: &EvalSpotArgs) -> Result<u8, Error> {
     let fps = f64::from(pack.fps());
     let truth = read_truth(&a.truth)?;
     let read = a.read.with_kinect_default();
-    let cfg = matcher_config(&a.matching, fps)?;
+    let settings = a.matching.for_pack(&pack, &a.templates);
+    let cfg = settings.config(fps)?;
     let spring = cfg.metric == morphmatch_core::matcher::Metric::Spring;
     let mut calibrated: Option<Sweep> = None;
-    let mut set = WithThresholds::scaled(&pack, a.matching.threshold_scale);
+    let mut set = WithThresholds::scaled(&pack, settings.threshold_scale);
     if !a.train.is_empty() {
         let train = recordings(
             &pack,
@@ -176,7 +177,13 @@ pub fn run(a: &EvalSpotArgs) -> Result<u8, Error> {
         writeln!(
             w,
             "{}",
-            report_json(&sc, a, &thresholds, calibrated.as_ref())
+            report_json(
+                &sc,
+                a,
+                &thresholds,
+                calibrated.as_ref(),
+                cfg.compete.is_some()
+            )
         )?;
     } else {
         print_report(
@@ -186,6 +193,7 @@ pub fn run(a: &EvalSpotArgs) -> Result<u8, Error> {
             &thresholds,
             calibrated.as_ref(),
             &a.templates,
+            cfg.compete.is_some(),
         )?;
     }
     w.flush()?;
@@ -197,6 +205,7 @@ fn report_json(
     a: &EvalSpotArgs,
     th: &[(String, f32)],
     cal: Option<&Sweep>,
+    compete: bool,
 ) -> serde_json::Value {
     let (p, r, f) = sc.macro_prf();
     let lat = sc.latencies();
@@ -213,7 +222,7 @@ fn report_json(
     serde_json::json!({
         "metric": format!("{:?}", a.matching.metric).to_lowercase(),
         "tolerance_s": a.tolerance,
-        "compete": !a.matching.matcher.no_compete,
+        "compete": compete,
         "calibration": cal.map(|sw| serde_json::json!({
             "factor": sw.factor,
             "train_macro_f1": sw.points.iter().map(|(f, v)| serde_json::json!({"factor": f, "f1": v})).collect::<Vec<_>>(),
@@ -232,6 +241,7 @@ fn print_report(
     th: &[(String, f32)],
     cal: Option<&Sweep>,
     pack: &Path,
+    compete: bool,
 ) -> io::Result<()> {
     writeln!(
         w,
@@ -239,11 +249,7 @@ fn print_report(
         pack.display(),
         a.matching.metric,
         a.tolerance,
-        if a.matching.matcher.no_compete {
-            "off"
-        } else {
-            "on"
-        },
+        if compete { "on" } else { "off" },
         match cal {
             Some(sw) => format!("the pack's x {} (calibrated on --train)", sw.factor),
             None => "from the pack".into(),

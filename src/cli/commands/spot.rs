@@ -5,6 +5,9 @@
 //! recording lacks is an error), and a recording at another frame rate than the pack's is
 //! resampled to it, since template durations are counted in frames.
 //!
+//! The matcher runs with the settings the pack records (`templates build`'s); a flag given
+//! overrides its setting, with a line on stderr when it changes one.
+//!
 //! `--metric spring` runs SPRING (streaming subsequence DTW over the templates' raw frames)
 //! through the same matcher; competition among overlapping events of different templates is on
 //! unless `--no-compete` (docs/design.md, "Streaming, in the core").
@@ -14,7 +17,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::cli::args::{matcher_config, MatchArgs, ReadArgs};
+use crate::cli::args::{MatchArgs, ReadArgs};
 use crate::cli::{EXIT_NOT_FOUND, EXIT_OK};
 use crate::error::Error;
 use crate::spotting::setup::{conform, pack_joint_names, parse_pack, read_pack_bytes};
@@ -53,8 +56,9 @@ pub fn run(a: &SpotArgs) -> Result<u8, Error> {
     let file = a.file.display().to_string();
     let clip = conform(&clip, &pack, &names, f64::from(pack.fps()))
         .map_err(|e| e.context(file.clone()))?;
-    let cfg = matcher_config(&a.matching, f64::from(pack.fps()))?;
-    let set = WithThresholds::scaled(&pack, a.matching.threshold_scale);
+    let settings = a.matching.for_pack(&pack, &a.templates);
+    let cfg = settings.config(f64::from(pack.fps()))?;
+    let set = WithThresholds::scaled(&pack, settings.threshold_scale);
     let mut matcher = new_matcher(&set, cfg)
         .map_err(|e| Error::new(e).context(a.templates.display().to_string()))?;
     let out =
@@ -66,11 +70,11 @@ pub fn run(a: &SpotArgs) -> Result<u8, Error> {
             out.rejected
         );
     }
-    if cfg.budget.is_some() {
+    if let Some(budget) = cfg.budget {
         let st = out.stats;
         eprintln!(
             "morphmatch: {file}: budget {}: {} frames carried an evaluation on, decisions up to {} frames late, {} evaluations dropped",
-            a.matching.matcher.budget, st.budget_stops, st.max_lag, st.dropped_evaluations
+            budget, st.budget_stops, st.max_lag, st.dropped_evaluations
         );
     }
     Ok(if out.events.is_empty() {

@@ -8,8 +8,9 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 use morphmatch_core::emd::DEFAULT_LAMBDA;
-use morphmatch_core::matcher::Metric;
+use morphmatch_core::matcher::{FeatureMode, Metric};
 use morphmatch_core::motion::JointKind;
+use morphmatch_core::pack::Settings as PackSettings;
 use morphmatch_core::pack::{validate, Pack};
 use morphmatch_core::simplify::DEFAULT_EPSILON;
 use morphmatch_core::Feature;
@@ -22,8 +23,8 @@ use crate::io::formats::weights::read_weights_file;
 use crate::io::manifest;
 use crate::motion::weights::{self, Weighting};
 use crate::spotting::build::{
-    build, cut_around, emit, kind_name, label_runs, Built, Calibration, Example, Settings,
-    TemplateReport, LINEAR_EPSILON, LINEAR_LAMBDA, MAX_TEMPLATES,
+    build, cut_around, emit, emit_with, kind_name, label_runs, Built, Calibration, Example,
+    Settings, TemplateReport, LINEAR_EPSILON, LINEAR_LAMBDA, MAX_TEMPLATES,
 };
 use crate::spotting::calibrate::{self, Recording, Sweep};
 use crate::spotting::score::{read_truth, TruthPoint};
@@ -414,6 +415,9 @@ fn run_build(a: &BuildArgs) -> Result<u8, Error> {
             );
         }
     }
+    // The pack records the matcher settings it was calibrated with.
+    let recorded = a.matcher.settings().pack_settings(built.set.fps)?;
+    built.bytes = emit_with(&built.set, &recorded)?;
     std::fs::write(&a.output, &built.bytes)
         .map_err(|e| Error::new(e).context(a.output.display().to_string()))?;
     let stdout = io::stdout();
@@ -644,7 +648,8 @@ fn run_show(a: &ShowArgs) -> Result<u8, Error> {
         let v = serde_json::json!({
             "pack": name,
             "bytes": bytes.len(),
-            "version": morphmatch_core::pack::VERSION,
+            "version": pack.version(),
+            "settings": settings_json(&pack.settings()),
             "lambda": pack.lambda(),
             "epsilon": pack.epsilon(),
             "fps": pack.fps(),
@@ -658,13 +663,23 @@ fn run_show(a: &ShowArgs) -> Result<u8, Error> {
         writeln!(
             out,
             "{name}: template pack v{}, {} bytes, {} joints, {} templates, lambda {}, epsilon {}, fps {}",
-            morphmatch_core::pack::VERSION,
+            pack.version(),
             bytes.len(),
             pack.joints(),
             pack.templates(),
             pack.lambda(),
             pack.epsilon(),
             pack.fps()
+        )?;
+        writeln!(
+            out,
+            "matcher settings{}: {}",
+            if pack.version() == 1 {
+                " (version 1 records none: the defaults)"
+            } else {
+                ""
+            },
+            settings_text(&pack.settings())
         )?;
         writeln!(out, "joints:")?;
         for (j, info) in joints.iter().enumerate() {
@@ -707,6 +722,41 @@ fn run_show(a: &ShowArgs) -> Result<u8, Error> {
     }
     out.flush()?;
     Ok(EXIT_OK)
+}
+
+/// A pack's matcher settings in the words of the flags.
+fn settings_text(s: &PackSettings) -> String {
+    let scales: Vec<String> = s.scales().iter().map(f32::to_string).collect();
+    let features = match (s.mode, s.refine) {
+        (FeatureMode::Batch, _) => "batch".to_string(),
+        (_, Some(f)) => format!("refined at {f}"),
+        _ => "incremental".to_string(),
+    };
+    format!(
+        "hop {}, scales {}, competition {} (hold {} frames, overlap {}), motion gate {}, budget {}, features {features}",
+        s.hop,
+        scales.join(","),
+        if s.compete { "on" } else { "off" },
+        s.hold,
+        s.overlap,
+        s.motion_gate.map_or("off".to_string(), |g| g.to_string()),
+        s.budget.map_or("none".to_string(), |b| b.to_string()),
+    )
+}
+
+/// A pack's matcher settings as JSON (0 for an off motion gate and no budget, as the flags).
+fn settings_json(s: &PackSettings) -> serde_json::Value {
+    serde_json::json!({
+        "hop": s.hop,
+        "scales": s.scales(),
+        "compete": s.compete,
+        "hold_frames": s.hold,
+        "overlap": s.overlap,
+        "motion_gate": s.motion_gate.unwrap_or(0.0),
+        "budget": s.budget.unwrap_or(0),
+        "batch": s.mode == FeatureMode::Batch,
+        "refine": s.refine,
+    })
 }
 
 fn run_segments(a: &SegmentsArgs) -> Result<u8, Error> {

@@ -15,7 +15,7 @@ use std::process::{Child, Command, Stdio};
 
 use clap::Args;
 
-use crate::cli::args::{matcher_config, MatchArgs, ReadArgs};
+use crate::cli::args::{MatchArgs, ReadArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
 use crate::spotting::pipeline::{Source, WatchConfig, WatchError, WatchEvent, Watcher};
@@ -116,7 +116,9 @@ pub fn stop_on_ctrl_c(handle: crate::spotting::pipeline::StopHandle) {
 /// Run `watch`.
 pub fn run(a: &WatchArgs) -> Result<u8, Error> {
     let bytes = read_pack_bytes(&a.templates)?;
-    parse_pack(&bytes, &a.templates)?;
+    let settings = a
+        .matching
+        .for_pack(&parse_pack(&bytes, &a.templates)?, &a.templates);
     let read = &a.read.with_kinect_default();
     if read.start.is_some() || read.end.is_some() {
         return Err(Error::new(
@@ -132,8 +134,8 @@ pub fn run(a: &WatchArgs) -> Result<u8, Error> {
         .map_err(|e| e.context(a.templates.display().to_string()))?;
     let fps = probe.fps();
     let cfg = WatchConfig {
-        matcher: matcher_config(&a.matching, fps)?,
-        threshold_scale: a.matching.threshold_scale,
+        matcher: settings.config(fps)?,
+        threshold_scale: settings.threshold_scale,
         ..WatchConfig::default()
     };
     let watcher = Watcher::new(bytes, cfg)?;

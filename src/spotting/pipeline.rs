@@ -67,7 +67,7 @@ use crate::io::formats::{
 };
 use crate::io::serial::{SerialConfig, SerialCounters, SerialLines};
 use crate::motion::interpolate;
-use crate::spotting::setup::{pack_joint_names, parse_pack, MatchSettings};
+use crate::spotting::setup::{pack_joint_names, parse_pack, MatchSettings, MatcherSettings};
 use crate::spotting::templates::{new_matcher, stream_error, SpotEvent, WithThresholds};
 
 /// Any byte stream (a socket, a child's pipe, a test's buffer), read as a live source.
@@ -362,13 +362,19 @@ impl Watcher {
     }
 
     /// A watcher with the settings `morphmatch watch` uses when given no flag: the EMD metric,
-    /// hop 2, scales 0.8, 1 and 1.25, competition with a 0.3 s hold (docs/design.md, "Streaming, in the core").
+    /// the pack's thresholds and the matcher settings the pack records (a version 1 pack: hop 2,
+    /// scales 0.8, 1 and 1.25, competition with a 0.3 s hold; docs/design.md, "Streaming, in the
+    /// core").
     ///
     /// # Errors
     /// The pack does not parse.
     pub fn with_defaults(pack: Vec<u8>) -> Result<Self, Error> {
-        let fps = Watcher::new(pack.clone(), WatchConfig::default())?.fps();
-        let m = MatchSettings::default();
+        let parsed = parse_pack(&pack, Path::new("pack"))?;
+        let fps = f64::from(parsed.fps());
+        let m = MatchSettings {
+            matcher: MatcherSettings::from_pack(&parsed.settings(), fps),
+            ..MatchSettings::default()
+        };
         let cfg = WatchConfig {
             matcher: m.config(fps)?,
             threshold_scale: m.threshold_scale,

@@ -32,6 +32,110 @@ fn demo_manifest() -> PathBuf {
     m
 }
 
+/// `spot --json` over a bundled clip: the events and stderr.
+fn spot(pack: &Path, flags: &[&str]) -> (String, String) {
+    let out = bin()
+        .args(["spot", "--json"])
+        .args(flags)
+        .arg("--templates")
+        .arg(pack)
+        .arg(crate::fixtures::demo("02_04.bvh"))
+        .output()
+        .unwrap();
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = |b: Vec<u8>| String::from_utf8(b).unwrap();
+    (text(out.stdout), text(out.stderr))
+}
+
+#[test]
+fn a_pack_records_its_matcher_settings_and_a_flag_that_overrides_one_says_so() {
+    let recorded = tmp("recorded.mmpk");
+    let plain = tmp("plain.mmpk");
+    for (pack, flags) in [
+        (&recorded, &["--hop", "4", "--budget", "1800", "--no-compete"][..]),
+        (&plain, &[][..]),
+    ] {
+        ok(&bin()
+            .args(["templates", "build", "--manifest"])
+            .arg(demo_manifest())
+            .args(flags)
+            .arg("-o")
+            .arg(pack)
+            .output()
+            .unwrap());
+    }
+    let shown = json(
+        &bin()
+            .args(["templates", "show", "--json"])
+            .arg(&recorded)
+            .output()
+            .unwrap(),
+    );
+    let st = &shown["settings"];
+    assert_eq!(
+        (st["hop"].as_u64(), st["budget"].as_u64(), st["compete"].as_bool()),
+        (Some(4), Some(1800), Some(false))
+    );
+    // Without flags, spot runs with the recorded settings: the events of the defaults' pack
+    // given the same flags by hand, and nothing on stderr about settings.
+    let (events, err) = spot(&recorded, &[]);
+    assert!(!err.contains("the pack records"), "{err}");
+    let (by_hand, _) = spot(&plain, &["--hop", "4", "--budget", "1800", "--no-compete"]);
+    assert!(!events.is_empty());
+    assert_eq!(events, by_hand);
+    assert_ne!(events, spot(&plain, &[]).0, "the settings make a difference here");
+    // A flag equal to the recorded setting says nothing; one that changes it, one line.
+    let (_, err) = spot(&recorded, &["--hop", "4"]);
+    assert!(!err.contains("the pack records"), "{err}");
+    let (overridden, err) = spot(&recorded, &["--hop", "2", "--compete"]);
+    let lines: Vec<&str> = err.lines().filter(|l| l.contains("the pack records")).collect();
+    let name = recorded.display();
+    assert_eq!(
+        lines,
+        [
+            format!("morphmatch: {name}: competition: the pack records --no-compete, the flag gives --compete"),
+            format!("morphmatch: {name}: hop: the pack records 4, the flag gives --hop 2"),
+        ],
+        "{err}"
+    );
+    assert_eq!(overridden, spot(&plain, &["--budget", "1800"]).0);
+}
+
+#[test]
+fn a_version_1_pack_is_read_with_the_default_settings() {
+    // The bundled pack in version 1: the same bytes without the settings section.
+    let v2 = std::fs::read(crate::fixtures::demo_data("demo.mmpk")).unwrap();
+    let section = usize::from(u16::from_le_bytes([v2[24], v2[25]])) + 2;
+    let mut v1 = v2[..24].to_vec();
+    v1[4..6].copy_from_slice(&1u16.to_le_bytes());
+    v1.extend_from_slice(&v2[24 + section..v2.len() - 4]);
+    let crc = morphmatch::core::pack::checksum(&v1);
+    v1.extend_from_slice(&crc.to_le_bytes());
+    let path = tmp("version1.mmpk");
+    std::fs::write(&path, &v1).unwrap();
+    let text = ok(&bin().args(["templates", "show"]).arg(&path).output().unwrap());
+    assert!(
+        text.contains("template pack v1")
+            && text.contains("matcher settings (version 1 records none: the defaults): hop 2,"),
+        "{text}"
+    );
+    // The bundled pack records the defaults, so both spot alike, and a flag on a version 1
+    // pack overrides a default, not a recorded setting: no line.
+    let rec = crate::fixtures::demo_data("recording.csv");
+    let run = |pack: &Path, flags: &[&str]| {
+        bin().args(["spot", "--json"]).args(flags).arg("--templates").arg(pack).arg(&rec).output().unwrap()
+    };
+    let (a, b) = (run(&path, &[]), run(&crate::fixtures::demo_data("demo.mmpk"), &[]));
+    assert_eq!(a.stdout, b.stdout);
+    assert!(!a.stdout.is_empty());
+    let c = run(&path, &["--hop", "3"]);
+    assert!(!String::from_utf8_lossy(&c.stderr).contains("the pack records"));
+}
+
 #[test]
 fn build_from_a_manifest_then_show_it() {
     let pack = tmp("demo.mmpk");
@@ -66,7 +170,11 @@ fn build_from_a_manifest_then_show_it() {
             .output()
             .unwrap(),
     );
-    assert_eq!(shown["version"], 1);
+    assert_eq!(shown["version"], 2);
+    // No matcher flag: the pack records the defaults it was (or would be) calibrated with.
+    let st = &shown["settings"];
+    assert_eq!((st["hop"].as_u64(), st["compete"].as_bool()), (Some(2), Some(true)));
+    assert_eq!((st["hold_frames"].as_u64(), st["budget"].as_u64()), (Some(36), Some(0)));
     assert_eq!(shown["fps"].as_f64().unwrap().round(), 120.0);
     assert_eq!(shown["epsilon"], 10.0);
     assert_eq!(shown["lambda"], 128.0);
@@ -94,7 +202,11 @@ fn build_from_a_manifest_then_show_it() {
         .arg(&pack)
         .output()
         .unwrap());
-    assert!(text.contains("template pack v1"), "{text}");
+    assert!(text.contains("template pack v2"), "{text}");
+    assert!(
+        text.contains("matcher settings: hop 2, scales 0.8,1,1.25, competition on (hold 36 frames"),
+        "{text}"
+    );
     assert!(text.contains("31 joints, 3 templates"), "{text}");
     assert!(
         text.contains("RightHand") && text.contains("threshold 123.5000"),

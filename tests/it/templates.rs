@@ -56,7 +56,10 @@ fn a_pack_records_its_matcher_settings_and_a_flag_that_overrides_one_says_so() {
     let recorded = tmp("recorded.mmpk");
     let plain = tmp("plain.mmpk");
     for (pack, flags) in [
-        (&recorded, &["--hop", "4", "--budget", "1800", "--no-compete"][..]),
+        (
+            &recorded,
+            &["--hop", "4", "--budget", "1800", "--no-compete"][..],
+        ),
         (&plain, &[][..]),
     ] {
         ok(&bin()
@@ -77,7 +80,11 @@ fn a_pack_records_its_matcher_settings_and_a_flag_that_overrides_one_says_so() {
     );
     let st = &shown["settings"];
     assert_eq!(
-        (st["hop"].as_u64(), st["budget"].as_u64(), st["compete"].as_bool()),
+        (
+            st["hop"].as_u64(),
+            st["budget"].as_u64(),
+            st["compete"].as_bool()
+        ),
         (Some(4), Some(1800), Some(false))
     );
     // Without flags, spot runs with the recorded settings: the events of the defaults' pack
@@ -87,12 +94,19 @@ fn a_pack_records_its_matcher_settings_and_a_flag_that_overrides_one_says_so() {
     let (by_hand, _) = spot(&plain, &["--hop", "4", "--budget", "1800", "--no-compete"]);
     assert!(!events.is_empty());
     assert_eq!(events, by_hand);
-    assert_ne!(events, spot(&plain, &[]).0, "the settings make a difference here");
+    assert_ne!(
+        events,
+        spot(&plain, &[]).0,
+        "the settings make a difference here"
+    );
     // A flag equal to the recorded setting says nothing; one that changes it, one line.
     let (_, err) = spot(&recorded, &["--hop", "4"]);
     assert!(!err.contains("the pack records"), "{err}");
     let (overridden, err) = spot(&recorded, &["--hop", "2", "--compete"]);
-    let lines: Vec<&str> = err.lines().filter(|l| l.contains("the pack records")).collect();
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("the pack records"))
+        .collect();
     let name = recorded.display();
     assert_eq!(
         lines,
@@ -117,7 +131,11 @@ fn a_version_1_pack_is_read_with_the_default_settings() {
     v1.extend_from_slice(&crc.to_le_bytes());
     let path = tmp("version1.mmpk");
     std::fs::write(&path, &v1).unwrap();
-    let text = ok(&bin().args(["templates", "show"]).arg(&path).output().unwrap());
+    let text = ok(&bin()
+        .args(["templates", "show"])
+        .arg(&path)
+        .output()
+        .unwrap());
     assert!(
         text.contains("template pack v1")
             && text.contains("matcher settings (version 1 records none: the defaults): hop 2,"),
@@ -127,9 +145,19 @@ fn a_version_1_pack_is_read_with_the_default_settings() {
     // pack overrides a default, not a recorded setting: no line.
     let rec = crate::fixtures::demo_data("recording.csv");
     let run = |pack: &Path, flags: &[&str]| {
-        bin().args(["spot", "--json"]).args(flags).arg("--templates").arg(pack).arg(&rec).output().unwrap()
+        bin()
+            .args(["spot", "--json"])
+            .args(flags)
+            .arg("--templates")
+            .arg(pack)
+            .arg(&rec)
+            .output()
+            .unwrap()
     };
-    let (a, b) = (run(&path, &[]), run(&crate::fixtures::demo_data("demo.mmpk"), &[]));
+    let (a, b) = (
+        run(&path, &[]),
+        run(&crate::fixtures::demo_data("demo.mmpk"), &[]),
+    );
     assert_eq!(a.stdout, b.stdout);
     assert!(!a.stdout.is_empty());
     let c = run(&path, &["--hop", "3"]);
@@ -173,8 +201,14 @@ fn build_from_a_manifest_then_show_it() {
     assert_eq!(shown["version"], 2);
     // No matcher flag: the pack records the defaults it was (or would be) calibrated with.
     let st = &shown["settings"];
-    assert_eq!((st["hop"].as_u64(), st["compete"].as_bool()), (Some(2), Some(true)));
-    assert_eq!((st["hold_frames"].as_u64(), st["budget"].as_u64()), (Some(36), Some(0)));
+    assert_eq!(
+        (st["hop"].as_u64(), st["compete"].as_bool()),
+        (Some(2), Some(true))
+    );
+    assert_eq!(
+        (st["hold_frames"].as_u64(), st["budget"].as_u64()),
+        (Some(36), Some(0))
+    );
     assert_eq!(shown["fps"].as_f64().unwrap().round(), 120.0);
     assert_eq!(shown["epsilon"], 10.0);
     assert_eq!(shown["lambda"], 128.0);

@@ -369,10 +369,12 @@ impl Watcher {
     /// # Errors
     /// The pack does not parse.
     pub fn with_defaults(pack: Vec<u8>) -> Result<Self, Error> {
-        let parsed = parse_pack(&pack, Path::new("pack"))?;
-        let fps = f64::from(parsed.fps());
+        let (fps, recorded) = {
+            let parsed = parse_pack(&pack, Path::new("pack"))?;
+            (f64::from(parsed.fps()), parsed.settings())
+        };
         let m = MatchSettings {
-            matcher: MatcherSettings::from_pack(&parsed.settings(), fps),
+            matcher: MatcherSettings::from_pack(&recorded, fps),
             ..MatchSettings::default()
         };
         let cfg = WatchConfig {

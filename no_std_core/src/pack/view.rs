@@ -72,7 +72,7 @@ pub(super) struct TemplateIndex<'a> {
 /// let parts = PackParts {
 ///     lambda: 128.0, epsilon: 10.0, fps: 30.0, settings, joints: &joints, templates: &templates,
 /// };
-/// let mut buf = [0u8; 128];
+/// let mut buf = [0u8; 256];
 /// let n = parts.emit(&mut buf).unwrap();
 /// let pack = Pack::<4>::parse(&buf[..n]).unwrap();
 /// let t = pack.template(0).unwrap();

@@ -280,7 +280,7 @@ pub(super) fn setting_record<'a>(i: &'a [u8], s: &mut Settings) -> Res<'a, u8> {
             _ => return bad(),
         },
         SettingTag::MotionGate => match f32_at(v) {
-            g if g == 0.0 => s.motion_gate = None,
+            0.0 => s.motion_gate = None,
             g if g.is_finite() && g >= 1.0 => s.motion_gate = Some(g),
             _ => return bad(),
         },
@@ -293,7 +293,7 @@ pub(super) fn setting_record<'a>(i: &'a [u8], s: &mut Settings) -> Res<'a, u8> {
                 _ => return bad(),
             };
             let refine = match refine {
-                f if f == 0.0 => None,
+                0.0 => None,
                 f if f > 0.0 && f <= 1.0 && mode == FeatureMode::Incremental => Some(f),
                 _ => return bad(),
             };

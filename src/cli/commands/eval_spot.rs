@@ -62,7 +62,7 @@ pub struct EvalSpotArgs {
     #[arg(long)]
     pub json: bool,
 
-    /// Draw each recording's decisions into DIR/<recording>.png, truth points included (as
+    /// Draw each recording's decisions into `DIR/RECORDING.png`, truth points included (as
     /// `spot --plot`).
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,

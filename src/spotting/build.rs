@@ -47,7 +47,69 @@ use crate::error::Error;
 use crate::motion::Clip;
 use crate::parallel::par_map;
 use crate::retrieval::compare::{Comparer, MotionFeatures};
-use crate::spotting::templates::{Template, TemplateSet};
+use crate::spotting::templates::{Template, TemplateSet, TEMPLATES};
+
+/// The time warps of [`warp`] that make a template's synthetic positives: the share of the
+/// example its first half plays. The matcher's scales (0.8 to 1.25) stretch a window
+/// uniformly; these stretch one half and squeeze the other, as a person's speed varies
+/// within a gesture.
+pub const WARPS: [f64; 2] = [0.4, 0.6];
+
+/// `clip` time-warped, same frame count and rate: output frame `i` (at `u = i / (n - 1)`)
+/// samples the input at `w(u)`, piecewise linear with `w(1/2) = a` (`a = 1/2`: the clip as it
+/// is). Position joints are interpolated linearly, angle joints take the nearest frame.
+///
+/// # Errors
+/// A clip of fewer than two frames, or `a` outside (0, 1).
+pub fn warp(clip: &Clip, a: f64) -> Result<Clip, Error> {
+    let n = clip.frame_count();
+    if n < 2 || !(a > 0.0 && a < 1.0) {
+        return Err(Error::new(format!(
+            "a warp needs two frames and a share in (0, 1), found {n} frames and {a}"
+        )));
+    }
+    let at = |i: usize| {
+        let u = i as f64 / (n - 1) as f64;
+        let w = if u <= 0.5 {
+            2.0 * a * u
+        } else {
+            a + (u - 0.5) * 2.0 * (1.0 - a)
+        };
+        w * (n - 1) as f64
+    };
+    let series: Vec<Vec<Sample>> = (0..clip.joint_count())
+        .map(|j| {
+            let s = clip.series(j);
+            (0..n)
+                .map(|i| {
+                    let x = at(i).clamp(0.0, (n - 1) as f64);
+                    let lo = x.floor() as usize;
+                    let hi = (lo + 1).min(n - 1);
+                    let f = (x - lo as f64) as f32;
+                    match clip.kinds()[j] {
+                        JointKind::Angle => {
+                            if f < 0.5 {
+                                s[lo]
+                            } else {
+                                s[hi]
+                            }
+                        }
+                        JointKind::Linear => {
+                            core::array::from_fn(|c| s[lo][c] + (s[hi][c] - s[lo][c]) * f)
+                        }
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    Clip::new(
+        clip.joint_names().to_vec(),
+        clip.kinds().to_vec(),
+        series,
+        clip.fps(),
+    )
+    .map_err(Error::new)
+}
 
 /// The most templates a pack built or shown here holds (the core reads any `K` it is given).
 pub const MAX_TEMPLATES: usize = 1024;
@@ -70,6 +132,10 @@ pub struct Example {
     pub name: String,
     /// Its frames.
     pub clip: Clip,
+    /// The recording (file name) and the action point (seconds from its first frame) it was
+    /// cut around, for examples cut from a stream: the decision does not count the template's
+    /// own example as a positive.
+    pub origin: Option<(String, f64)>,
 }
 
 /// The frames `[start, end)` of `clip` whose time since its first frame lies within
@@ -118,7 +184,8 @@ pub struct Settings {
     pub epsilon: f32,
     /// Time scale of the ground distance.
     pub lambda: f32,
-    /// Representatives per label (at least 1).
+    /// Representatives per label; 0: every example of the label, up to an equal share of
+    /// [`TEMPLATES`] (the desktop matcher's capacity).
     pub per_label: usize,
     /// The k of `mean + k σ`.
     pub k: f32,
@@ -203,6 +270,11 @@ pub struct TemplateReport {
     pub emd: Calibration,
     /// SPRING (subsequence DTW) calibration.
     pub spring: Calibration,
+    /// The index of its example among those built from.
+    pub source: usize,
+    /// Distances from it to synthetic variants of its own example (time-warped,
+    /// [`warp`] at [`WARPS`]): EMD, then SPRING.
+    pub synthetic: (Vec<f32>, Vec<f32>),
 }
 
 /// A built pack and its report.
@@ -426,8 +498,14 @@ pub fn build(examples: &[Example], s: &Settings) -> Result<Built, Error> {
     }
     let wd = |i: usize, j: usize| if i == j { 0.0 } else { within[&(i, j)] };
     let mut reps: Vec<(usize, Vec<usize>)> = Vec::new();
+    let share = (TEMPLATES / labels.len().max(1)).max(1);
     for m in &by_label {
-        let chosen = representatives(m, s.per_label, &wd);
+        let n = if s.per_label == 0 {
+            m.len().min(share)
+        } else {
+            s.per_label
+        };
+        let chosen = representatives(m, n, &wd);
         let mut assigned: Vec<Vec<usize>> = vec![Vec::new(); chosen.len()];
         for &e in m {
             let best = (0..chosen.len())
@@ -479,6 +557,53 @@ pub fn build(examples: &[Example], s: &Settings) -> Result<Built, Error> {
         .copied()
         .zip(dtw_d.iter().copied())
         .collect();
+    // Synthetic positives: each template against time-warped copies of its own example.
+    let warped: Vec<(usize, Prepared)> = reps
+        .iter()
+        .flat_map(|&(r, _)| WARPS.iter().map(move |&a| (r, a)))
+        .map(|(r, a)| {
+            let mut clip = warp(&examples[r].clip, a)?;
+            clip.unwrap_angles();
+            let features = MotionFeatures::of(&clip, s.epsilon, s.lambda)
+                .map_err(|err| Error::new(err).context(examples[r].name.clone()))?;
+            let at_rate = if (clip.fps() - fps).abs() > 1e-3 * fps {
+                clip.resample_fps(fps)
+                    .map_err(|err| Error::new(err).context(examples[r].name.clone()))?
+            } else {
+                clip
+            };
+            Ok((
+                r,
+                Prepared {
+                    features,
+                    frames: frame_major(&at_rate),
+                    frame_count: at_rate.frame_count() as u32,
+                },
+            ))
+        })
+        .collect::<Result<_, Error>>()?;
+    let warp_pairs: Vec<(usize, usize)> = (0..warped.len()).map(|w| (warped[w].0, w)).collect();
+    let warp_emd = parallel(&warp_pairs, Comparer::new, |c, r, w| {
+        c.exact(&prepared[r].features, &warped[w].1.features, &s.weights)
+            .map_err(|e| Error::new(e).context(format!("{} warped", examples[r].name)))
+    })?;
+    let warp_dtw = parallel(
+        &warp_pairs,
+        || Box::new(Spring::<CALIBRATION_SPRING_FRAMES>::default()),
+        |state, r, w| {
+            spring_distance(state, &prepared[r], &warped[w].1, &metric).map_err(|e| {
+                Error::new(e).context(format!("spring {} warped", examples[r].name))
+            })
+        },
+    )?;
+    let synthetic_of = |r: usize, d: &[f32]| -> Vec<f32> {
+        warp_pairs
+            .iter()
+            .zip(d)
+            .filter(|((i, _), _)| *i == r)
+            .map(|(_, &v)| v)
+            .collect()
+    };
     let mut reports = Vec::new();
     for (r, assigned) in &reps {
         let label = &examples[*r].label;
@@ -505,6 +630,8 @@ pub fn build(examples: &[Example], s: &Settings) -> Result<Built, Error> {
             key_points: prepared[*r].features.joints.iter().map(Vec::len).collect(),
             emd,
             spring,
+            source: *r,
+            synthetic: (synthetic_of(*r, &warp_emd), synthetic_of(*r, &warp_dtw)),
         });
     }
     if reps.len() > MAX_TEMPLATES {

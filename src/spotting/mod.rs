@@ -6,6 +6,7 @@
 
 pub mod build;
 pub mod calibrate;
+pub mod decide;
 pub mod pipeline;
 pub mod score;
 pub mod setup;

@@ -10,23 +10,64 @@
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
-use clap::Args;
+use std::collections::BTreeMap;
+
+use clap::{Args, Parser};
 use morphmatch_core::matcher::Templates;
+use regex::Regex;
 
 use crate::cli::args::{matcher_config, MatchArgs, ReadArgs};
+use crate::cli::commands::templates::{build_pack, BuildArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
-use crate::spotting::calibrate::{detections, spot_all, sweep, Recording, Sweep};
-use crate::spotting::score::{quantile, read_truth, score, SpotScore};
+use crate::spotting::calibrate::{spot_all, sweep, Recording, Sweep};
+use crate::spotting::decide::cut_after;
+use crate::spotting::score::{quantile, read_truth, score, Detection, SpotScore, TruthPoint};
 use crate::spotting::setup::{conform, pack_joint_names, parse_pack, read_pack_bytes};
-use crate::spotting::templates::WithThresholds;
+use crate::spotting::templates::{SpotEvent, WithThresholds};
 
 /// Arguments of `eval-spot`.
 #[derive(Debug, Args)]
 pub struct EvalSpotArgs {
-    /// The template pack.
-    #[arg(long, value_name = "PACK")]
-    pub templates: PathBuf,
+    /// The template pack (not with --protocol, which builds its own).
+    #[arg(long, value_name = "PACK", required_unless_present = "protocol", conflicts_with = "protocol")]
+    pub templates: Option<PathBuf>,
+
+    /// Build packs and score them by a protocol (docs/measurements.md): `user` (each person's
+    /// pack from the first --first K points of their own recordings, scored after them),
+    /// `cross` (packs from --train-people, scored on the others), `lopo` (leave one person out).
+    ///
+    /// Packs are built as `templates build --truth TRUTH [--first K]` builds them with its
+    /// defaults, the read flags and the matcher flags given here. tp, fp and fn are summed over
+    /// people, then F1 per label and the mean.
+    #[arg(long, value_name = "PROTOCOL", value_enum)]
+    pub protocol: Option<Protocol>,
+
+    /// Examples per recording for the packs of --protocol (required for `user`; `cross` and
+    /// `lopo` use every point without it).
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..))]
+    pub first: Option<u32>,
+
+    /// Score each recording only after its first K action points (the examples of `templates
+    /// build --first K`): from halfway between the K-th and the (K+1)-th point; events and
+    /// truth before that are ignored. With `--protocol user`, K is --first.
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..), conflicts_with = "protocol")]
+    pub after_examples: Option<u32>,
+
+    /// Recordings whose file name matches this regular expression are scored whole and give
+    /// no examples (on MSRC-12 a second take of a gesture, `_<gesture>A_p<NN>`: `A_p\d+`).
+    #[arg(long, value_name = "PATTERN")]
+    pub whole: Option<String>,
+
+    /// The person of a recording: capture group 1 of this regular expression on its file name
+    /// (with --protocol).
+    #[arg(long, value_name = "REGEX", default_value = r"_p(\d+)")]
+    pub person: String,
+
+    /// The people whose recordings build the pack of `--protocol cross`, comma-separated (as
+    /// --person captures them, e.g. `01,02,03`); the others are scored.
+    #[arg(long, value_name = "PEOPLE", value_delimiter = ',')]
+    pub train_people: Vec<String>,
 
     /// Truth action points: `file,time_s,label` (file matched by file name).
     #[arg(long, value_name = "TRUTH")]
@@ -66,6 +107,17 @@ pub struct EvalSpotArgs {
     /// another joint or `none`, as `templates build`).
     #[command(flatten)]
     pub read: ReadArgs,
+}
+
+/// How `--protocol` builds and scores packs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Protocol {
+    /// Per person: a pack from the first K points of their recordings, scored after them.
+    User,
+    /// A pack from --train-people, scored on every other person's recordings.
+    Cross,
+    /// Per person: a pack from every other person, scored on theirs.
+    Lopo,
 }
 
 /// One stream: a path, an optional sequence, its name in the truth file.
@@ -133,8 +185,16 @@ fn recordings<T: Templates>(
 /// # Errors
 /// Reading the pack, the truth or a recording; a matcher error.
 pub fn run(a: &EvalSpotArgs) -> Result<u8, Error> {
-    let bytes = read_pack_bytes(&a.templates)?;
-    let pack = parse_pack(&bytes, &a.templates)?;
+    if let Some(p) = a.protocol {
+        return run_protocol(a, p);
+    }
+    let templates = a
+        .templates
+        .as_ref()
+        .ok_or_else(|| Error::new("give --templates PACK or --protocol"))?;
+    let whole = whole_pattern(a)?;
+    let bytes = read_pack_bytes(templates)?;
+    let pack = parse_pack(&bytes, templates)?;
     let names = pack_joint_names(&pack);
     let fps = f64::from(pack.fps());
     let truth = read_truth(&a.truth)?;
@@ -164,7 +224,14 @@ pub fn run(a: &EvalSpotArgs) -> Result<u8, Error> {
     }
     let test = recordings(&pack, &names, fps, &read, &streams(&a.files, &a.sequences))?;
     let events = spot_all(&set, cfg, &test)?;
-    let sc = score(&truth, &detections(&events), a.tolerance);
+    let (det, kept) = scored_part(
+        &test,
+        &events,
+        &truth,
+        a.after_examples.map(|k| k as usize),
+        whole.as_ref(),
+    );
+    let sc = score(&kept, &det, a.tolerance);
     let thresholds: Vec<(String, f32)> = (0..set.count())
         .map(|k| {
             let t = if spring { set.spring[k] } else { set.emd[k] };
@@ -185,7 +252,7 @@ pub fn run(a: &EvalSpotArgs) -> Result<u8, Error> {
             a,
             &thresholds,
             calibrated.as_ref(),
-            &a.templates,
+            templates,
         )?;
     }
     w.flush()?;
@@ -269,4 +336,245 @@ fn print_report(
         writeln!(w, "thresholds   {}", line.join(" "))?;
     }
     Ok(())
+}
+
+fn whole_pattern(a: &EvalSpotArgs) -> Result<Option<Regex>, Error> {
+    a.whole
+        .as_deref()
+        .map(|w| Regex::new(w).map_err(|e| Error::new(e).context("--whole")))
+        .transpose()
+}
+
+/// The events (as the evaluation sees them) and truth points of `recs` that are scored: with
+/// `k`, only from each recording's cut ([`cut_after`] its first `k` points; a recording with no
+/// more points than that is not scored), except recordings whose name `whole` matches, which are
+/// scored whole as they are without `k`.
+fn scored_part(
+    recs: &[Recording],
+    events: &BTreeMap<String, Vec<SpotEvent>>,
+    truth: &[TruthPoint],
+    k: Option<usize>,
+    whole: Option<&Regex>,
+) -> (BTreeMap<String, Vec<Detection>>, Vec<TruthPoint>) {
+    let mut det = BTreeMap::new();
+    let mut kept = Vec::new();
+    for r in recs {
+        let pts: Vec<&TruthPoint> = truth.iter().filter(|p| p.file == r.name).collect();
+        let cut = match k {
+            Some(k) if !whole.is_some_and(|w| w.is_match(&r.name)) => {
+                let times: Vec<f64> = pts.iter().map(|p| p.time_s).collect();
+                cut_after(&times, k)
+            }
+            _ => Some(0.0),
+        };
+        let Some(cut) = cut else { continue };
+        let t0 = if r.clip.frame_count() > 0 {
+            r.clip.time(0)
+        } else {
+            0.0
+        };
+        let ev = events.get(&r.name).map_or(&[][..], Vec::as_slice);
+        det.insert(
+            r.name.clone(),
+            ev.iter()
+                .filter(|e| e.decided_s - t0 >= cut)
+                .map(|e| Detection {
+                    label: e.label.clone(),
+                    time_s: e.decided_s,
+                })
+                .collect(),
+        );
+        kept.extend(pts.into_iter().filter(|p| p.time_s >= cut).cloned());
+    }
+    (det, kept)
+}
+
+/// One fold of a protocol: its name, the recordings its pack is built from, those it scores.
+struct Fold {
+    name: String,
+    train: Vec<PathBuf>,
+    test: Vec<PathBuf>,
+}
+
+fn folds(a: &EvalSpotArgs, p: Protocol, whole: Option<&Regex>) -> Result<Vec<Fold>, Error> {
+    let re = Regex::new(&a.person).map_err(|e| Error::new(e).context("--person"))?;
+    let mut people: BTreeMap<String, Vec<PathBuf>> = BTreeMap::new();
+    for f in &a.files {
+        let name = f
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        let who = re
+            .captures(&name)
+            .and_then(|c| c.get(1))
+            .ok_or_else(|| {
+                Error::new(format!(
+                    "--person {:?} does not match {name:?} (group 1 names the person)",
+                    a.person
+                ))
+            })?
+            .as_str()
+            .to_string();
+        people.entry(who).or_default().push(f.clone());
+    }
+    let examples_of = |files: &[PathBuf]| -> Vec<PathBuf> {
+        files
+            .iter()
+            .filter(|f| {
+                !whole.is_some_and(|w| w.is_match(&f.file_name().unwrap_or_default().to_string_lossy()))
+            })
+            .cloned()
+            .collect()
+    };
+    let all_but = |who: &str| -> Vec<PathBuf> {
+        people
+            .iter()
+            .filter(|(p, _)| p.as_str() != who)
+            .flat_map(|(_, f)| f.iter().cloned())
+            .collect()
+    };
+    Ok(match p {
+        Protocol::User => people
+            .iter()
+            .map(|(who, f)| Fold {
+                name: who.clone(),
+                train: examples_of(f),
+                test: f.clone(),
+            })
+            .collect(),
+        Protocol::Lopo => people
+            .iter()
+            .map(|(who, f)| Fold {
+                name: who.clone(),
+                train: examples_of(&all_but(who)),
+                test: f.clone(),
+            })
+            .collect(),
+        Protocol::Cross => {
+            if a.train_people.is_empty() {
+                return Err(Error::new("--protocol cross needs --train-people"));
+            }
+            if let Some(x) = a.train_people.iter().find(|x| !people.contains_key(*x)) {
+                return Err(Error::new(format!(
+                    "--train-people: no recording of person {x:?} among FILES"
+                )));
+            }
+            let (train, test): (Vec<_>, Vec<_>) = people
+                .iter()
+                .partition(|(who, _)| a.train_people.contains(who));
+            let cat = |v: Vec<(&String, &Vec<PathBuf>)>| -> Vec<PathBuf> {
+                v.into_iter().flat_map(|(_, f)| f.iter().cloned()).collect()
+            };
+            vec![Fold {
+                name: format!("{} -> others", a.train_people.join(",")),
+                train: examples_of(&cat(train)),
+                test: cat(test),
+            }]
+        }
+    })
+}
+
+/// `templates build`'s arguments with its defaults, for a protocol's pack.
+fn build_args(a: &EvalSpotArgs, train: &[PathBuf], first: Option<u32>) -> BuildArgs {
+    #[derive(Parser)]
+    struct Only {
+        #[command(flatten)]
+        b: BuildArgs,
+    }
+    let mut b = Only::parse_from([
+        "morphmatch".into(),
+        "--truth".into(),
+        a.truth.clone().into_os_string(),
+        "-o".into(),
+        "-".into(),
+        "-".into(),
+    ])
+    .b;
+    b.files = train.to_vec();
+    b.first = first;
+    b.tolerance = a.tolerance;
+    b.read = a.read.clone();
+    b.matcher = a.matching.matcher.clone();
+    b
+}
+
+fn run_protocol(a: &EvalSpotArgs, p: Protocol) -> Result<u8, Error> {
+    let whole = whole_pattern(a)?;
+    if p == Protocol::User && a.first.is_none() {
+        return Err(Error::new("--protocol user needs --first K"));
+    }
+    let truth = read_truth(&a.truth)?;
+    let read = a.read.with_kinect_default();
+    let folds = folds(a, p, whole.as_ref())?;
+    let mut all_det = BTreeMap::new();
+    let mut all_truth = Vec::new();
+    let mut per_fold = Vec::new();
+    for (i, f) in folds.iter().enumerate() {
+        eprintln!(
+            "morphmatch: {}/{} {}: pack from {} recordings, scoring {}",
+            i + 1,
+            folds.len(),
+            f.name,
+            f.train.len(),
+            f.test.len()
+        );
+        let built = build_pack(&build_args(a, &f.train, a.first))?.built;
+        let set = WithThresholds::scaled(&built.set, a.matching.threshold_scale);
+        let cfg = matcher_config(&a.matching, built.set.fps)?;
+        let test = recordings(
+            &built.set,
+            &built.set.names,
+            built.set.fps,
+            &read,
+            &streams(&f.test, &[]),
+        )?;
+        let events = spot_all(&set, cfg, &test)?;
+        let k = (p == Protocol::User).then(|| a.first.unwrap_or(0) as usize);
+        let (det, kept) = scored_part(&test, &events, &truth, k, whole.as_ref());
+        let sc = score(&kept, &det, a.tolerance);
+        eprintln!(
+            "morphmatch: {}: {} templates, macro F1 {:.3}",
+            f.name,
+            built.set.templates.len(),
+            sc.macro_prf().2
+        );
+        per_fold.push((f.name.clone(), built.set.templates.len(), sc));
+        all_det.extend(det);
+        all_truth.extend(kept);
+    }
+    let pooled = score(&all_truth, &all_det, a.tolerance);
+    let mut w = io::stdout().lock();
+    let name = format!("{p:?}").to_lowercase();
+    if a.json {
+        let (pp, r, f) = pooled.macro_prf();
+        let v = serde_json::json!({
+            "protocol": name,
+            "first": a.first,
+            "metric": format!("{:?}", a.matching.metric).to_lowercase(),
+            "tolerance_s": a.tolerance,
+            "folds": per_fold.iter().map(|(n, t, sc)| serde_json::json!({
+                "name": n, "templates": t, "macro_f1": sc.macro_prf().2,
+            })).collect::<Vec<_>>(),
+            "macro": {"precision": pp, "recall": r, "f1": f},
+            "labels": pooled.labels.iter().map(|(l, s)| serde_json::json!({
+                "label": l, "tp": s.tp, "fp": s.fp, "fn": s.fn_,
+                "precision": s.precision(), "recall": s.recall(), "f1": s.f1(),
+            })).collect::<Vec<_>>(),
+        });
+        writeln!(w, "{v}")?;
+    } else {
+        writeln!(
+            w,
+            "protocol {name}, first {}, metric {:?}, tolerance {} s: tp, fp, fn pooled over {} folds",
+            a.first.map_or("all".to_string(), |k| k.to_string()),
+            a.matching.metric,
+            a.tolerance,
+            per_fold.len()
+        )?;
+        for (n, t, sc) in &per_fold {
+            writeln!(w, "fold {n:<14} {t:>3} templates  macro f1 {:.3}", sc.macro_prf().2)?;
+        }
+        pooled.write_table(&mut w)?;
+    }
+    w.flush()?;
+    Ok(EXIT_OK)
 }

@@ -8,7 +8,6 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 use morphmatch_core::emd::DEFAULT_LAMBDA;
-use morphmatch_core::matcher::Metric;
 use morphmatch_core::motion::JointKind;
 use morphmatch_core::pack::{validate, Pack};
 use morphmatch_core::simplify::DEFAULT_EPSILON;
@@ -22,10 +21,11 @@ use crate::io::formats::weights::read_weights_file;
 use crate::io::manifest;
 use crate::motion::weights::{self, Weighting};
 use crate::spotting::build::{
-    build, cut_around, emit, kind_name, label_runs, Built, Calibration, Example, Settings,
+    build, cut_around, kind_name, label_runs, Built, Calibration, Example, Settings,
     TemplateReport, LINEAR_EPSILON, LINEAR_LAMBDA, MAX_TEMPLATES,
 };
-use crate::spotting::calibrate::{self, Recording, Sweep};
+use crate::spotting::calibrate::Recording;
+use crate::spotting::decide::{cut_after, decide, Decision, Decisions, Origin};
 use crate::spotting::score::{read_truth, TruthPoint};
 use crate::spotting::setup::conform;
 
@@ -62,6 +62,15 @@ pub struct BuildArgs {
     #[arg(value_name = "FILES")]
     pub files: Vec<PathBuf>,
 
+    /// From each recording, only its first K action points are examples (with --truth).
+    ///
+    /// The user's protocol (docs/measurements.md, "User-dependent protocol"): a person performs
+    /// each gesture K times at the start of its recording. The training stretch the thresholds
+    /// are set on ends halfway between the K-th and the (K+1)-th point; the rest of the
+    /// recording is left for testing (`eval-spot --after-examples K`). Default: every point.
+    #[arg(long, value_name = "K", requires = "truth", value_parser = clap::value_parser!(u32).range(1..))]
+    pub first: Option<u32>,
+
     /// Seconds before each action point that an example starts.
     ///
     /// The default, 1 s, holds an MSRC-12 gesture's stroke up to its action point (the moment
@@ -79,23 +88,26 @@ pub struct BuildArgs {
     #[arg(short, long, value_name = "PACK")]
     pub output: PathBuf,
 
-    /// Keep the example-based thresholds (with --truth): no calibration on the recordings.
+    /// Keep the example-based thresholds (with --truth): do not set them on the recordings.
     ///
-    /// By default, with --truth, every threshold is multiplied by the factor that gives the
-    /// best macro F1 when the recordings are spotted, each without the templates cut from it
-    /// (EMD and SPRING apart; docs/design.md, "Templates").
+    /// By default, with --truth, each template's threshold is set at its best F1 on the
+    /// training streams: the matcher's candidates (every local minimum of the template's
+    /// distance curve) near its label's other action points are its positives, all others its
+    /// negatives (EMD and SPRING apart; docs/design.md, "Templates").
     #[arg(long)]
     pub no_calibrate: bool,
 
-    /// Seconds an event may be from its truth point, for the calibration.
+    /// Seconds an event may be from its truth point, for setting thresholds.
     #[arg(long, value_name = "SECONDS", default_value_t = 1.0, value_parser = ranged::<f64>("a number", Interval::NON_NEGATIVE))]
     pub tolerance: f64,
 
-    /// Templates per label: the medoid, or N representatives by greedy k-medoids.
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
+    /// Templates per label: N representatives by greedy k-medoids (1: the medoid); 0, the
+    /// default: every example, up to an equal share of the matcher's 64 templates.
+    #[arg(long, value_name = "N", default_value_t = 0, value_parser = clap::value_parser!(u32).range(0..=64))]
     pub per_label: u32,
 
-    /// The k of the threshold rule mean(within) + k sigma(within).
+    /// The k of the example-based threshold rule mean(within) + k sigma(within) (with
+    /// --manifest or --no-calibrate; with --truth thresholds are set on the streams).
     #[arg(long = "k", value_name = "SIGMAS", default_value_t = 2.0, value_parser = ranged::<f32>("a number", Interval::NON_NEGATIVE))]
     pub k: f32,
 
@@ -132,10 +144,10 @@ pub struct BuildArgs {
     #[command(flatten)]
     pub read: ReadArgs,
 
-    /// The matcher the calibration (with --truth) spots with: give the flags `spot`,
-    /// `eval-spot` and `watch` will be given, as thresholds depend on them. The pack does not
-    /// record them.
-    #[command(flatten, next_help_heading = "Matcher (for the calibration)")]
+    /// The matcher the thresholds are set with (with --truth): its hop, scales and feature
+    /// mode give the candidates (competition and gate are off while mining them). Give the
+    /// flags `spot`, `eval-spot` and `watch` will be given; the pack does not record them.
+    #[command(flatten, next_help_heading = "Matcher (for setting thresholds)")]
     pub matcher: MatcherArgs,
 }
 
@@ -219,7 +231,7 @@ fn file_name(p: &Path) -> String {
 pub struct Sources {
     /// The labelled examples.
     pub examples: Vec<Example>,
-    /// The recordings read, whole (with --truth).
+    /// The recordings read (with --truth): whole, or with --first their training stretch.
     pub recordings: Vec<Recording>,
     /// The truth points (with --truth).
     pub truth: Vec<TruthPoint>,
@@ -257,6 +269,7 @@ pub fn examples(a: &BuildArgs) -> Result<Sources, Error> {
                 label: lc.entry.label,
                 name,
                 clip,
+                origin: None,
             });
         }
         return Ok(Sources {
@@ -280,6 +293,25 @@ pub fn examples(a: &BuildArgs) -> Result<Sources, Error> {
             continue;
         }
         let clip = read.read(f)?;
+        let mut points = points;
+        points.sort_by(|x, y| x.time_s.total_cmp(&y.time_s));
+        let mut head = clip.clone();
+        if let Some(k) = a.first {
+            let k = k as usize;
+            let times: Vec<f64> = points.iter().map(|p| p.time_s).collect();
+            if let Some(cut) = cut_after(&times, k) {
+                let t0 = clip.time(0);
+                let end = (0..clip.frame_count())
+                    .find(|&i| clip.time(i) - t0 >= cut)
+                    .unwrap_or(clip.frame_count());
+                if end >= 2 {
+                    head = clip
+                        .range(0, end)
+                        .map_err(|err| Error::new(err).context(f.display().to_string()))?;
+                }
+            }
+            points.truncate(k);
+        }
         for p in points {
             let Some((s, e)) = cut_around(&clip, p.time_s, a.before, a.after) else {
                 eprintln!(
@@ -296,11 +328,12 @@ pub fn examples(a: &BuildArgs) -> Result<Sources, Error> {
                 label: p.label.clone(),
                 name: format!("{base}:{s}-{e}"),
                 clip: ex,
+                origin: Some((base.clone(), p.time_s)),
             });
         }
         recordings.push(Recording {
             name: base,
-            clip,
+            clip: head,
             excluded: Vec::new(),
         });
     }
@@ -317,55 +350,41 @@ pub fn examples(a: &BuildArgs) -> Result<Sources, Error> {
     })
 }
 
-/// The recordings in the pack's joint order and frame rate, each with the templates cut from it
-/// (which do not fire in it while calibrating).
-fn masked_recordings(built: &Built, recordings: Vec<Recording>) -> Result<Vec<Recording>, Error> {
-    let sources: Vec<&str> = built
-        .templates
-        .iter()
-        .map(|t| t.example.split(':').next().unwrap_or(""))
-        .collect();
+/// The recordings in the pack's joint order and frame rate.
+fn conformed(built: &Built, recordings: Vec<Recording>) -> Result<Vec<Recording>, Error> {
     let set = &built.set;
     recordings
         .into_iter()
         .map(|Recording { name, clip, .. }| {
             let clip =
                 conform(&clip, set, &set.names, set.fps).map_err(|e| e.context(name.clone()))?;
-            let excluded = (0..sources.len()).filter(|&k| sources[k] == name).collect();
             Ok(Recording {
                 name,
                 clip,
-                excluded,
+                excluded: Vec::new(),
             })
         })
         .collect()
 }
 
-/// Scale the pack's thresholds by the factors that spot `recs` best (EMD and SPRING apart); the
-/// thresholds given by `--threshold` stay as they are, and the report keeps the example-based
-/// thresholds its separation figures are about. Returns the two sweeps.
-fn calibrate_built(
-    built: &mut Built,
-    recs: &[Recording],
-    truth: &[TruthPoint],
-    tolerance: f64,
-    matcher: &MatcherArgs,
-) -> Result<(Sweep, Sweep), Error> {
-    let mut cfg = matcher.config(built.set.fps)?;
-    let emd = calibrate::sweep(&built.set, 1.0, cfg, recs, truth, tolerance)?;
-    cfg.metric = Metric::Spring;
-    let spring = calibrate::sweep(&built.set, 1.0, cfg, recs, truth, tolerance)?;
-    for (t, rep) in built.set.templates.iter_mut().zip(&built.templates) {
-        if !rep.emd.overridden {
-            t.threshold *= emd.factor;
-        }
-        t.spring_threshold *= spring.factor;
-    }
-    built.bytes = emit(&built.set)?;
-    Ok((emd, spring))
+/// A pack built as `templates build` builds it, before it is written.
+#[derive(Debug)]
+pub struct BuiltPack {
+    /// The pack.
+    pub built: Built,
+    /// The settings it was built with.
+    pub settings: Settings,
+    /// With --truth (and without --no-calibrate): the decisions of the thresholds, and how many
+    /// training streams they were set on.
+    pub decisions: Option<(usize, Decisions)>,
 }
 
-fn run_build(a: &BuildArgs) -> Result<u8, Error> {
+/// Build the pack `a` asks for: the examples, the templates, then (with --truth) each
+/// template's thresholds set against the training streams ([`decide`]).
+///
+/// # Errors
+/// Reading, building, or a matcher error.
+pub fn build_pack(a: &BuildArgs) -> Result<BuiltPack, Error> {
     let Sources {
         examples: ex,
         recordings,
@@ -399,21 +418,31 @@ fn run_build(a: &BuildArgs) -> Result<u8, Error> {
         weights: w,
     };
     let mut built = build(&ex, &settings)?;
-    let mut calibration = None;
+    let mut decisions = None;
     if a.truth.is_some() && !a.no_calibrate {
-        let recs = masked_recordings(&built, recordings)?;
-        let scored = calibrate::scored(&built.set, &recs, &truth);
-        if scored.iter().any(|p| recs.iter().any(|r| r.name == p.file)) {
-            calibration = Some((
-                recs.len(),
-                calibrate_built(&mut built, &recs, &truth, a.tolerance, &a.matcher)?,
-            ));
-        } else {
-            eprintln!(
-                "morphmatch: thresholds not calibrated: every truth point is of a label whose templates were all cut from its own recording (give more recordings to calibrate)"
-            );
-        }
+        let stretches = conformed(&built, recordings)?;
+        let origins: Vec<Origin> = built
+            .templates
+            .iter()
+            .map(|t| ex[t.source].origin.clone())
+            .collect();
+        let cfg = a.matcher.config(built.set.fps)?;
+        let d = decide(&mut built, &origins, &stretches, &truth, a.tolerance, cfg)?;
+        decisions = Some((stretches.len(), d));
     }
+    Ok(BuiltPack {
+        built,
+        settings,
+        decisions,
+    })
+}
+
+fn run_build(a: &BuildArgs) -> Result<u8, Error> {
+    let BuiltPack {
+        built,
+        settings,
+        decisions,
+    } = build_pack(a)?;
     std::fs::write(&a.output, &built.bytes)
         .map_err(|e| Error::new(e).context(a.output.display().to_string()))?;
     let stdout = io::stdout();
@@ -422,10 +451,10 @@ fn run_build(a: &BuildArgs) -> Result<u8, Error> {
         writeln!(
             out,
             "{}",
-            build_json(&built, &settings, &a.output, calibration.as_ref())
+            build_json(&built, &settings, &a.output, decisions.as_ref())
         )?;
     } else {
-        print_build(&mut out, &built, &settings, &a.output, calibration.as_ref())?;
+        print_build(&mut out, &built, &settings, &a.output, decisions.as_ref())?;
     }
     out.flush()?;
     Ok(EXIT_OK)
@@ -450,20 +479,30 @@ fn cal_json(c: &Calibration) -> serde_json::Value {
     })
 }
 
-/// The calibration of a build: the recordings spotted, then the EMD and SPRING sweeps.
-type Calibrated = (usize, (Sweep, Sweep));
+/// The decisions of a build: the training streams, then per template EMD and SPRING.
+type Calibrated = (usize, Decisions);
 
-fn sweep_json(sw: &Sweep) -> serde_json::Value {
+fn decision_json(d: &Decision) -> serde_json::Value {
     serde_json::json!({
-        "factor": sw.factor,
-        "macro_f1": sw.points.iter().map(|(f, v)| serde_json::json!({"factor": f, "f1": v})).collect::<Vec<_>>(),
+        "positives": d.evidence.positives.len(),
+        "synthetic": d.evidence.synthetic,
+        "missed": d.evidence.missed,
+        "negatives": d.evidence.negatives.len(),
+        "threshold": d.choice.map(|c| c.threshold),
+        "train_f1": d.choice.map(|c| c.f1),
+        "tp": d.choice.map(|c| c.tp),
+        "fp": d.choice.map(|c| c.fp),
+        "fn": d.choice.map(|c| c.fn_),
     })
 }
 
 fn build_json(b: &Built, s: &Settings, path: &Path, cal: Option<&Calibrated>) -> serde_json::Value {
     serde_json::json!({
-        "calibration": cal.map(|(n, (e, sp))| serde_json::json!({
-            "recordings": n, "emd": sweep_json(e), "spring": sweep_json(sp),
+        "decision": cal.map(|(n, d)| serde_json::json!({
+            "streams": n,
+            "templates": d.iter().map(|(e, sp)| serde_json::json!({
+                "emd": decision_json(e), "spring": decision_json(sp),
+            })).collect::<Vec<_>>(),
         })),
         "pack": path.display().to_string(),
         "bytes": b.bytes.len(),
@@ -496,7 +535,7 @@ fn print_build(
 ) -> io::Result<()> {
     writeln!(
         out,
-        "{}: {} templates from {} examples, {} bytes (fps {:.2}, epsilon {}, lambda {}, threshold = mean + {} sd of within)",
+        "{}: {} templates from {} examples, {} bytes (fps {:.2}, epsilon {}, lambda {}; example-based threshold = mean + {} sd of within)",
         path.display(),
         b.templates.len(),
         b.examples,
@@ -570,28 +609,47 @@ fn print_build(
         )?;
     }
     writeln!(out, "(* = --threshold)")?;
-    if let Some((n, (emd, spring))) = cal {
+    if let Some((n, d)) = cal {
         writeln!(
             out,
-            "calibrated on the {n} recordings, each without the templates cut from it (macro F1 of the matcher at each threshold factor):"
+            "thresholds set on {n} training streams, each template's at its best F1 (candidates: \
+             positives at its label's other action points + synthetic, missed, negatives):"
         )?;
-        for (metric, sw) in [("EMD", emd), ("SPRING", spring)] {
-            let line: Vec<String> = sw
-                .points
-                .iter()
-                .map(|(f, v)| format!("x{f} {v:.3}"))
-                .collect();
+        writeln!(
+            out,
+            "{:<18} {:>6} {:>4} {:>4} {:>6} {:>10} {:>6} {:>6} {:>4} {:>6} {:>10} {:>6}",
+            "label", "EMD pos", "syn", "miss", "neg", "threshold", "f1", "SPRING", "syn", "neg",
+            "threshold", "f1"
+        )?;
+        for (t, (e, sp)) in b.templates.iter().zip(d) {
+            let th = |x: &Decision| {
+                x.choice
+                    .map_or(("kept".to_string(), "-".to_string()), |c| {
+                        (format!("{:.4}", c.threshold), format!("{:.3}", c.f1))
+                    })
+            };
+            let (et, ef) = th(e);
+            let (st, sf) = th(sp);
             writeln!(
                 out,
-                "  {metric:<6} x{} (F1 {:.3}): {}",
-                sw.factor,
-                sw.best_f1(),
-                line.join("  ")
+                "{:<18} {:>7} {:>4} {:>4} {:>6} {:>10} {:>6} {:>6} {:>4} {:>6} {:>10} {:>6}",
+                t.label,
+                e.evidence.positives.len() - e.evidence.synthetic,
+                e.evidence.synthetic,
+                e.evidence.missed,
+                e.evidence.negatives.len(),
+                et,
+                ef,
+                sp.evidence.positives.len() - sp.evidence.synthetic,
+                sp.evidence.synthetic,
+                sp.evidence.negatives.len(),
+                st,
+                sf
             )?;
         }
         writeln!(
             out,
-            "the pack holds the thresholds above times these factors (--no-calibrate: as they are)"
+            "the pack holds these thresholds (--no-calibrate: the example-based ones above)"
         )?;
     }
     Ok(())

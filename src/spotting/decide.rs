@@ -16,7 +16,7 @@
 //!
 //! With fewer than [`SYNTHETIC_BELOW`] positives (one example of a label, or two), the template's
 //! distances to time-warped copies of its own example ([`crate::spotting::build::warp`]) are
-//! positives too.
+//! positives too ([`best_threshold_with`]).
 //!
 //! # The choice
 //!
@@ -55,7 +55,7 @@ pub struct Evidence {
     pub missed: usize,
     /// Every other candidate's distance.
     pub negatives: Vec<f32>,
-    /// Synthetic positives used (0 when the streams gave enough).
+    /// Synthetic positives used (0 when the streams gave enough; not in `positives`).
     pub synthetic: usize,
 }
 
@@ -87,15 +87,40 @@ pub struct Choice {
 /// assert_eq!((c.tp, c.fp, c.fn_), (2, 0, 1));
 /// ```
 pub fn best_threshold(positives: &[f32], missed: usize, negatives: &[f32]) -> Option<Choice> {
-    let mut pos: Vec<f32> = positives.iter().copied().filter(|d| d.is_finite()).collect();
+    best_threshold_with(positives, &[], missed, negatives)
+}
+
+/// [`best_threshold`] with synthetic positives besides the real ones. A synthetic positive
+/// (a warped copy of the template's own example) is far closer than a real repetition, so
+/// when the last accepted positive is synthetic the threshold is the first rejected negative
+/// itself (fire on anything closer than the nearest background candidate), not the middle of
+/// the gap.
+///
+/// ```
+/// use morphmatch::spotting::decide::best_threshold_with;
+/// let c = best_threshold_with(&[], &[0.1, 0.2], 0, &[5.0, 6.0]).unwrap();
+/// assert_eq!((c.threshold, c.tp, c.fp), (5.0, 2, 0));
+/// ```
+pub fn best_threshold_with(
+    positives: &[f32],
+    synthetic: &[f32],
+    missed: usize,
+    negatives: &[f32],
+) -> Option<Choice> {
+    let mut pos: Vec<(f32, bool)> = positives
+        .iter()
+        .map(|&d| (d, false))
+        .chain(synthetic.iter().map(|&d| (d, true)))
+        .filter(|d| d.0.is_finite())
+        .collect();
     let mut neg: Vec<f32> = negatives.iter().copied().filter(|d| d.is_finite()).collect();
-    pos.sort_by(f32::total_cmp);
+    pos.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     neg.sort_by(f32::total_cmp);
     let total = pos.len() + missed;
     let mut best: Option<(Choice, f64)> = None;
-    for (i, &p) in pos.iter().enumerate() {
+    for (i, &(p, syn)) in pos.iter().enumerate() {
         // Accepting pos[..=i]: the next positive is higher (ties accept together).
-        if pos.get(i + 1).is_some_and(|&q| q <= p) {
+        if pos.get(i + 1).is_some_and(|q| q.0 <= p) {
             continue;
         }
         let fp = neg.partition_point(|&n| n <= p);
@@ -103,6 +128,7 @@ pub fn best_threshold(positives: &[f32], missed: usize, negatives: &[f32]) -> Op
         let fn_ = total - tp;
         let f1 = 2.0 * tp as f64 / (2 * tp + fp + fn_) as f64;
         let (threshold, gap) = match neg.get(fp) {
+            Some(&n) if syn => (n, f64::from(n / p.max(f32::MIN_POSITIVE))),
             Some(&n) if p > 0.0 => ((p * n).sqrt(), f64::from(n / p)),
             Some(&n) => (0.5 * n, f64::INFINITY),
             None if p > 0.0 => (p * OPEN_GAP, f64::from(OPEN_GAP)),
@@ -262,17 +288,16 @@ pub fn decide(
             .into_iter()
             .enumerate()
             .map(|(k, mut e)| {
-                if e.positives.len() + e.missed < SYNTHETIC_BELOW {
-                    let rep = &built.templates[k];
-                    let syn = if metric == Metric::Emd {
-                        &rep.synthetic.0
-                    } else {
-                        &rep.synthetic.1
-                    };
-                    e.positives.extend_from_slice(syn);
-                    e.synthetic = syn.len();
-                }
-                let choice = best_threshold(&e.positives, e.missed, &e.negatives);
+                let rep = &built.templates[k];
+                let syn: &[f32] = if e.positives.len() + e.missed >= SYNTHETIC_BELOW {
+                    &[]
+                } else if metric == Metric::Emd {
+                    &rep.synthetic.0
+                } else {
+                    &rep.synthetic.1
+                };
+                e.synthetic = syn.len();
+                let choice = best_threshold_with(&e.positives, syn, e.missed, &e.negatives);
                 Decision {
                     evidence: e,
                     choice,

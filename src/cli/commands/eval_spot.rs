@@ -48,6 +48,11 @@ pub struct EvalSpotArgs {
     #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..))]
     pub first: Option<u32>,
 
+    /// Templates per label for the packs of --protocol, as `templates build --per-label`
+    /// (default: its default).
+    #[arg(long, value_name = "N", requires = "protocol", value_parser = clap::value_parser!(u32).range(0..=64))]
+    pub per_label: Option<u32>,
+
     /// Score each recording only after its first K action points (the examples of `templates
     /// build --first K`): from halfway between the K-th and the (K+1)-th point; events and
     /// truth before that are ignored. With `--protocol user`, K is --first.
@@ -491,6 +496,9 @@ fn build_args(a: &EvalSpotArgs, train: &[PathBuf], first: Option<u32>) -> BuildA
     .b;
     b.files = train.to_vec();
     b.first = first;
+    if let Some(n) = a.per_label {
+        b.per_label = n;
+    }
     b.tolerance = a.tolerance;
     b.read = a.read.clone();
     b.matcher = a.matching.matcher.clone();

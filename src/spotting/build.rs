@@ -591,9 +591,8 @@ pub fn build(examples: &[Example], s: &Settings) -> Result<Built, Error> {
         &warp_pairs,
         || Box::new(Spring::<CALIBRATION_SPRING_FRAMES>::default()),
         |state, r, w| {
-            spring_distance(state, &prepared[r], &warped[w].1, &metric).map_err(|e| {
-                Error::new(e).context(format!("spring {} warped", examples[r].name))
-            })
+            spring_distance(state, &prepared[r], &warped[w].1, &metric)
+                .map_err(|e| Error::new(e).context(format!("spring {} warped", examples[r].name)))
         },
     )?;
     let synthetic_of = |r: usize, d: &[f32]| -> Vec<f32> {

@@ -113,7 +113,11 @@ pub fn best_threshold_with(
         .chain(synthetic.iter().map(|&d| (d, true)))
         .filter(|d| d.0.is_finite())
         .collect();
-    let mut neg: Vec<f32> = negatives.iter().copied().filter(|d| d.is_finite()).collect();
+    let mut neg: Vec<f32> = negatives
+        .iter()
+        .copied()
+        .filter(|d| d.is_finite())
+        .collect();
     pos.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     neg.sort_by(f32::total_cmp);
     let total = pos.len() + missed;

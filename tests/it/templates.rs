@@ -137,13 +137,19 @@ fn build_from_msrc12_action_points_of_two_recordings() {
             .unwrap(),
     );
     let t = built["templates"].as_array().unwrap();
-    let labels: Vec<&str> = t.iter().map(|t| t["label"].as_str().unwrap()).collect();
+    let mut labels: Vec<&str> = t.iter().map(|t| t["label"].as_str().unwrap()).collect();
+    assert_eq!(labels.len(), 6, "three templates a label");
+    labels.dedup();
     assert_eq!(labels, ["G1", "G2"]);
     // About ten repetitions a recording, each an example.
     for x in t {
         let n = x["label_examples"].as_u64().unwrap();
         assert!((8..=14).contains(&n), "{x}");
-        assert_eq!(x["emd"]["within"]["n"].as_u64().unwrap(), n - 1);
+        // Three templates of ten examples: each holds the examples nearest it.
+        assert!(
+            (1..n).contains(&x["emd"]["within"]["n"].as_u64().unwrap()),
+            "{x}"
+        );
         assert_eq!(
             x["emd"]["between"]["n"].as_u64().unwrap() as usize,
             built["examples"].as_u64().unwrap() as usize - n as usize
@@ -172,7 +178,7 @@ fn build_from_msrc12_action_points_of_two_recordings() {
 
 #[test]
 #[ignore = "needs ../shared/data (research-only corpora)"]
-fn build_calibrates_on_every_recording_without_its_own_templates() {
+fn build_sets_thresholds_on_the_recordings_and_first_k_takes_the_first_points() {
     let dir = shared("msrc12/data");
     let files = [
         "P1_1_1_p06.csv",
@@ -200,75 +206,42 @@ fn build_calibrates_on_every_recording_without_its_own_templates() {
                 .unwrap(),
         )
     };
-    let pack = tmp("calibrated.mmpk");
-    let built = build(&pack, &[]);
-    let cal = &built["calibration"];
-    // The calibration spots with the matcher flags given to the build: the defaults given
-    // explicitly change nothing, another matcher gives another sweep.
-    let sweep = |b: &serde_json::Value| b["calibration"]["emd"]["macro_f1"].clone();
-    let explicit = build(
-        &tmp("calibrated-explicit.mmpk"),
-        &["--hop", "2", "--motion-gate", "2", "--hold", "0.3"],
-    );
-    assert_eq!(sweep(&explicit), sweep(&built));
-    let alone = build(&tmp("calibrated-alone.mmpk"), &["--no-compete"]);
-    assert!(sweep(&alone).is_array());
-    assert_ne!(sweep(&alone), sweep(&built), "{alone}");
-    // Two templates from two of the four recordings: all four are spotted, each without the
-    // templates cut from it.
-    assert_eq!(cal["recordings"].as_u64(), Some(4), "{built}");
+    // --first 2: two examples from each recording, four a label, three templates a label.
+    let pack = tmp("first2.mmpk");
+    let built = build(&pack, &["--first", "2"]);
+    assert_eq!(built["examples"].as_u64(), Some(8), "{built}");
+    assert_eq!(built["templates"].as_array().unwrap().len(), 6);
+    let d = &built["decision"];
+    assert_eq!(d["streams"].as_u64(), Some(4), "{built}");
     let shown = show(&pack);
-    for (metric, field, pack_field) in [
-        ("emd", "emd", "threshold"),
-        ("spring", "spring", "spring_threshold"),
-    ] {
-        let f = cal[metric]["factor"].as_f64().unwrap() as f32;
-        let sweep = cal[metric]["macro_f1"].as_array().unwrap();
-        assert_eq!(sweep.len(), morphmatch::spotting::calibrate::SWEEP.len());
-        assert!(morphmatch::spotting::calibrate::SWEEP.contains(&f), "{cal}");
-        // The chosen factor has the best F1 of the sweep.
-        let best = sweep
-            .iter()
-            .map(|p| p["f1"].as_f64().unwrap())
-            .fold(0.0, f64::max);
-        let chosen = sweep
-            .iter()
-            .find(|p| p["factor"].as_f64().unwrap() as f32 == f)
-            .unwrap();
-        assert!(
-            best == 0.0 || chosen["f1"].as_f64().unwrap() == best,
-            "{cal}"
+    for (t, s) in d["templates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(shown["templates"].as_array().unwrap())
+    {
+        // Two people, two examples each of G1 and G2: three other examples of its label in the
+        // training stretches, enough without synthetic ones.
+        let e = &t["emd"];
+        assert_eq!(
+            e["positives"].as_u64().unwrap() + e["missed"].as_u64().unwrap(),
+            3,
+            "{t}"
         );
-        for (t, s) in built["templates"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .zip(shown["templates"].as_array().unwrap())
-        {
-            let example = t[field]["threshold"].as_f64().unwrap() as f32;
-            let in_pack = s[pack_field].as_f64().unwrap() as f32;
-            assert_eq!(in_pack, example * f, "{metric}: {t} {s}");
-        }
+        assert_eq!(e["synthetic"].as_u64(), Some(0), "{t}");
+        assert_eq!(
+            s["threshold"].as_f64().unwrap() as f32,
+            t["emd"]["threshold"].as_f64().unwrap() as f32
+        );
+        assert_eq!(
+            s["spring_threshold"].as_f64().unwrap() as f32,
+            t["spring"]["threshold"].as_f64().unwrap() as f32
+        );
     }
-    // One recording, one label: its template is masked there and none of its points can be
-    // scored, so nothing is calibrated, and the build says so.
-    let single = tmp("single.mmpk");
-    let out = bin()
-        .args(["templates", "build", "--json", "--layout", "kinect20"])
-        .arg("--truth")
-        .arg(shared("msrc12/truth.csv"))
-        .arg(dir.join(files[0]))
-        .arg("-o")
-        .arg(&single)
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(err.contains("thresholds not calibrated"), "{err}");
-    assert!(json(&out)["calibration"].is_null());
     // --no-calibrate: the pack holds the example-based thresholds.
     let plain = tmp("uncalibrated.mmpk");
     let built = build(&plain, &["--no-calibrate"]);
-    assert!(built["calibration"].is_null(), "{built}");
+    assert!(built["decision"].is_null(), "{built}");
     let shown = show(&plain);
     for (t, s) in built["templates"]
         .as_array()
@@ -375,4 +348,126 @@ fn segments_turn_mocap6_frame_labels_into_a_manifest() {
     assert_eq!(lines[1], "s.csv,0,20,JumpJack");
     assert_eq!(lines[2], "s.csv,20,38,JumpJack");
     assert!(lines.iter().any(|l| l.ends_with(",Squat")));
+}
+
+/// `templates build` with its defaults on the demo's training recording sets each template's
+/// threshold against that stream; the pack spots the demo's other recording (`eval-spot`) at
+/// the F1 docs/measurements.md gives ("Spotting", the demo) less a margin.
+#[test]
+fn a_pack_built_with_thresholds_set_on_the_stream_spots_the_demo_recording() {
+    let demo = bundled("demo");
+    let pack = tmp("decided.mmpk");
+    let built = json(
+        &bin()
+            .current_dir(&demo)
+            .args([
+                "templates",
+                "build",
+                "--json",
+                "--truth",
+                "train-truth.csv",
+                "train.csv",
+                "-o",
+            ])
+            .arg(&pack)
+            .output()
+            .unwrap(),
+    );
+    let decision = &built["decision"];
+    assert_eq!(decision["streams"].as_u64(), Some(1), "{built}");
+    let shown = json(
+        &bin()
+            .args(["templates", "show", "--json"])
+            .arg(&pack)
+            .output()
+            .unwrap(),
+    );
+    // Every template's threshold is its decision's, set at a training F1 above 0.
+    for (d, s) in decision["templates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(shown["templates"].as_array().unwrap())
+    {
+        let th = d["emd"]["threshold"].as_f64().unwrap() as f32;
+        assert_eq!(s["threshold"].as_f64().unwrap() as f32, th, "{d}");
+        assert!(d["emd"]["train_f1"].as_f64().unwrap() > 0.0, "{d}");
+        assert!(d["emd"]["negatives"].as_u64().unwrap() > 0, "{d}");
+    }
+    let scored = json(
+        &bin()
+            .arg("eval-spot")
+            .arg("--json")
+            .arg("--templates")
+            .arg(&pack)
+            .arg("--truth")
+            .arg(demo.join("truth.csv"))
+            .arg(demo.join("recording.csv"))
+            .output()
+            .unwrap(),
+    );
+    let f1 = scored["macro"]["f1"].as_f64().unwrap();
+    assert!(f1 >= DEMO_EVAL_F1 - 0.05, "macro F1 {f1}: {scored}");
+}
+
+/// The macro F1 of `eval-spot` on the demo recording with the pack `templates build` makes from
+/// the demo's training recording (docs/measurements.md, "Spotting").
+const DEMO_EVAL_F1: f64 = 0.885;
+
+/// `eval-spot --after-examples K` scores each recording from halfway between its K-th and
+/// (K+1)-th action points: a pack whose templates fire only on the examples scores nothing
+/// there, and with K at least a recording's point count it is not scored at all.
+#[test]
+fn after_examples_scores_only_after_the_cut() {
+    let demo = bundled("demo");
+    let pack = tmp("after.mmpk");
+    ok(&bin()
+        .current_dir(&demo)
+        .args([
+            "templates",
+            "build",
+            "--truth",
+            "train-truth.csv",
+            "train.csv",
+            "-o",
+        ])
+        .arg(&pack)
+        .output()
+        .unwrap());
+    let eval = |extra: &[&str]| {
+        json(
+            &bin()
+                .arg("eval-spot")
+                .arg("--json")
+                .args(extra)
+                .arg("--templates")
+                .arg(&pack)
+                .arg("--truth")
+                .arg(demo.join("truth.csv"))
+                .arg(demo.join("recording.csv"))
+                .output()
+                .unwrap(),
+        )
+    };
+    let count = |v: &serde_json::Value| -> u64 {
+        v["labels"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|l| l["tp"].as_u64().unwrap() + l["fn"].as_u64().unwrap())
+            .sum()
+    };
+    let points = std::fs::read_to_string(demo.join("truth.csv"))
+        .unwrap()
+        .lines()
+        .filter(|l| l.starts_with("recording.csv"))
+        .count() as u64;
+    assert_eq!(count(&eval(&[])), points);
+    assert_eq!(count(&eval(&["--after-examples", "5"])), points - 5);
+    assert_eq!(count(&eval(&["--after-examples", "100"])), 0);
+    // A recording --whole names is scored whole.
+    assert_eq!(
+        count(&eval(&["--after-examples", "5", "--whole", "^recording"])),
+        points
+    );
 }

@@ -30,7 +30,12 @@ use crate::spotting::templates::{SpotEvent, WithThresholds};
 #[derive(Debug, Args)]
 pub struct EvalSpotArgs {
     /// The template pack (not with --protocol, which builds its own).
-    #[arg(long, value_name = "PACK", required_unless_present = "protocol", conflicts_with = "protocol")]
+    #[arg(
+        long,
+        value_name = "PACK",
+        required_unless_present = "protocol",
+        conflicts_with = "protocol"
+    )]
     pub templates: Option<PathBuf>,
 
     /// Build packs and score them by a protocol (docs/measurements.md): `user` (each person's
@@ -251,14 +256,7 @@ pub fn run(a: &EvalSpotArgs) -> Result<u8, Error> {
             report_json(&sc, a, &thresholds, calibrated.as_ref())
         )?;
     } else {
-        print_report(
-            &mut w,
-            &sc,
-            a,
-            &thresholds,
-            calibrated.as_ref(),
-            templates,
-        )?;
+        print_report(&mut w, &sc, a, &thresholds, calibrated.as_ref(), templates)?;
     }
     w.flush()?;
     Ok(EXIT_OK)
@@ -425,7 +423,9 @@ fn folds(a: &EvalSpotArgs, p: Protocol, whole: Option<&Regex>) -> Result<Vec<Fol
         files
             .iter()
             .filter(|f| {
-                !whole.is_some_and(|w| w.is_match(&f.file_name().unwrap_or_default().to_string_lossy()))
+                !whole.is_some_and(|w| {
+                    w.is_match(&f.file_name().unwrap_or_default().to_string_lossy())
+                })
             })
             .cloned()
             .collect()
@@ -579,7 +579,11 @@ fn run_protocol(a: &EvalSpotArgs, p: Protocol) -> Result<u8, Error> {
             per_fold.len()
         )?;
         for (n, t, sc) in &per_fold {
-            writeln!(w, "fold {n:<14} {t:>3} templates  macro f1 {:.3}", sc.macro_prf().2)?;
+            writeln!(
+                w,
+                "fold {n:<14} {t:>3} templates  macro f1 {:.3}",
+                sc.macro_prf().2
+            )?;
         }
         pooled.write_table(&mut w)?;
     }

@@ -101,9 +101,14 @@ pub struct BuildArgs {
     #[arg(long, value_name = "SECONDS", default_value_t = 1.0, value_parser = ranged::<f64>("a number", Interval::NON_NEGATIVE))]
     pub tolerance: f64,
 
-    /// Templates per label: N representatives by greedy k-medoids (1: the medoid); 0, the
-    /// default: every example, up to an equal share of the matcher's 64 templates.
-    #[arg(long, value_name = "N", default_value_t = 0, value_parser = clap::value_parser!(u32).range(0..=64))]
+    /// Templates per label: every example up to N, N representatives by greedy k-medoids
+    /// beyond (1: the medoid); 0: every example, up to an equal share of the matcher's 64
+    /// templates.
+    ///
+    /// The default, 3, keeps each of a person's first three repetitions (more examples match
+    /// more ways of performing a gesture) and bounds the cost of a pack built from many
+    /// (docs/measurements.md, "User-dependent protocol").
+    #[arg(long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(0..=64))]
     pub per_label: u32,
 
     /// The k of the example-based threshold rule mean(within) + k sigma(within) (with
@@ -618,15 +623,24 @@ fn print_build(
         writeln!(
             out,
             "{:<18} {:>6} {:>4} {:>4} {:>6} {:>10} {:>6} {:>6} {:>4} {:>6} {:>10} {:>6}",
-            "label", "EMD pos", "syn", "miss", "neg", "threshold", "f1", "SPRING", "syn", "neg",
-            "threshold", "f1"
+            "label",
+            "EMD pos",
+            "syn",
+            "miss",
+            "neg",
+            "threshold",
+            "f1",
+            "SPRING",
+            "syn",
+            "neg",
+            "threshold",
+            "f1"
         )?;
         for (t, (e, sp)) in b.templates.iter().zip(d) {
             let th = |x: &Decision| {
-                x.choice
-                    .map_or(("kept".to_string(), "-".to_string()), |c| {
-                        (format!("{:.4}", c.threshold), format!("{:.3}", c.f1))
-                    })
+                x.choice.map_or(("kept".to_string(), "-".to_string()), |c| {
+                    (format!("{:.4}", c.threshold), format!("{:.3}", c.f1))
+                })
             };
             let (et, ef) = th(e);
             let (st, sf) = th(sp);

@@ -1,6 +1,7 @@
-//! Building template packs from labelled examples (docs/design.md, "Templates"): per label a
-//! representative by EMD, a threshold per template calibrated from leave-one-out distances, and
-//! the core's pack emitter ([`morphmatch_core::pack`]).
+//! Building template packs from labelled examples (docs/design.md, "Templates"): per label its
+//! examples or representatives by EMD, an example-based threshold per template from leave-one-out
+//! distances (set again against the stream by [`crate::spotting::decide`] when there is one),
+//! synthetic positives for that decision, and the core's pack emitter ([`morphmatch_core::pack`]).
 //!
 //! # Examples
 //!
@@ -13,8 +14,9 @@
 //!
 //! # Representatives
 //!
-//! Per label, the medoid: the example with the least sum of EMD motion distances (paper eq. 1)
-//! to the label's other examples. With `per_label = N > 1`, greedy k-medoids (the BUILD step of
+//! Per label, up to `per_label = N` examples: all when there are no more; else the medoid (the
+//! example with the least sum of EMD motion distances, paper eq. 1, to the label's other
+//! examples), then greedy k-medoids (the BUILD step of
 //! PAM, Kaufman and Rousseeuw): after the medoid, repeatedly add the example that most lowers the
 //! label's sum of distances to the nearest representative. Each example is then assigned to its
 //! nearest representative.

@@ -11,10 +11,11 @@
 //! wins (the smaller factor on a tie: fewer false alarms).
 //!
 //! A template must not be calibrated on the recording it was cut from: it is at distance 0 from
-//! its own example, which makes tight thresholds look right. `templates build` therefore spots
-//! every recording with the templates cut from it masked out ([`Recording::excluded`]: they
-//! cannot fire there), and does not score that recording's truth points of a label whose every
-//! template is masked; `eval-spot --train` calibrates on the files it is given.
+//! its own example, which makes tight thresholds look right. A recording can be spotted with the
+//! templates cut from it masked out ([`Recording::excluded`]: they cannot fire there), and its
+//! truth points of a label whose every template is masked are then not scored. `eval-spot
+//! --train` calibrates on the files it is given; `templates build` sets each template's
+//! threshold apart instead ([`crate::spotting::decide`]).
 
 use std::collections::BTreeMap;
 

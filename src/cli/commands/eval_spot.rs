@@ -6,6 +6,10 @@
 //! evaluated ones, nor those the templates were cut from): [`crate::spotting::calibrate::sweep`] multiplies
 //! every pack threshold by each factor of its sweep, spots the training recordings with the real
 //! matcher, and the factor of the best training macro F1 is used for the evaluated run.
+//!
+//! With `--protocol user|cross|lopo` it builds its own packs, as `templates build` does
+//! ([`crate::cli::commands::templates::build_pack`]), per person or from some people, and pools
+//! the counts of every fold (docs/measurements.md, "User-dependent protocol").
 
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};

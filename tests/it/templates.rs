@@ -37,7 +37,14 @@ fn build_from_a_manifest_then_show_it() {
     let pack = tmp("demo.mmpk");
     let built = json(
         &bin()
-            .args(["templates", "build", "--json", "--manifest"])
+            .args([
+                "templates",
+                "build",
+                "--json",
+                "--per-label",
+                "1",
+                "--manifest",
+            ])
             .arg(demo_manifest())
             .arg("-o")
             .arg(&pack)
@@ -46,6 +53,7 @@ fn build_from_a_manifest_then_show_it() {
             .unwrap(),
     );
     assert_eq!(built["examples"], 6);
+    // `--per-label 1`: the medoid of each label's two examples.
     let t = built["templates"].as_array().unwrap();
     let labels: Vec<&str> = t.iter().map(|t| t["label"].as_str().unwrap()).collect();
     assert_eq!(labels, ["jump", "run", "walk"]);
@@ -101,7 +109,7 @@ fn build_from_a_manifest_then_show_it() {
         "{text}"
     );
     let table = ok(&bin()
-        .args(["templates", "build", "--manifest"])
+        .args(["templates", "build", "--per-label", "1", "--manifest"])
         .arg(demo_manifest())
         .arg("-o")
         .arg(&pack)

@@ -1,40 +1,11 @@
-//! Template packs: never a panic, and a pack that parses has readable parts. The first byte picks
-//! whether the rest is parsed as is, or first given a valid magic, version and checksum, so that
-//! the fuzzer explores the grammar behind the CRC instead of stopping at it.
+//! Template packs, as is or behind a valid checksum; never a panic, parts readable (see `harness::pack`).
 #![no_main]
 
-use libfuzzer_sys::fuzz_target;
-use morphmatch::core::pack::{checksum, validate, Pack, MAGIC};
-use morphmatch::core::Feature;
+// Each target calls one of the harness functions.
+#[allow(dead_code)]
+#[path = "../harness.rs"]
+mod harness;
 
-fuzz_target!(|data: &[u8]| {
-    let Some((&sel, rest)) = data.split_first() else {
-        return;
-    };
-    let mut bytes = rest.to_vec();
-    if sel & 1 == 1 && bytes.len() >= 10 {
-        bytes[..4].copy_from_slice(&MAGIC);
-        bytes[4..6].copy_from_slice(&1u16.to_le_bytes());
-        let n = bytes.len() - 4;
-        let c = checksum(&bytes[..n]);
-        bytes[n..].copy_from_slice(&c.to_le_bytes());
-    }
-    let parsed = Pack::<8>::parse(&bytes);
-    if let Ok(p) = &parsed {
-        assert!(validate(&bytes).is_ok());
-        let mut out = [Feature::default(); 64];
-        for j in 0..=p.joints() {
-            let _ = p.joint(j);
-        }
-        for k in 0..=p.templates() {
-            let Some(t) = p.template(k) else { continue };
-            let _ = (t.label(), t.threshold(), t.frames());
-            for j in 0..=p.joints() {
-                if let Ok(n) = t.features(j, &mut out) {
-                    assert!(out[..n].iter().all(|f| f.is_finite()));
-                }
-            }
-            let _ = t.spring_sample(t.spring_frames().saturating_sub(1), 0);
-        }
-    }
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    let _ = harness::pack(data);
 });

@@ -8,6 +8,7 @@ mod cli;
 mod evaluation;
 mod fixtures;
 mod formats;
+mod fuzz_corpus;
 mod retrieval;
 mod spot_eval;
 mod spotting;

@@ -329,6 +329,15 @@ fn fail_with_end_line(e: nom::Err<PErr<'_>>) -> nom::Err<PErr<'_>> {
     }
 }
 
+/// Whether `line` opens as [`motion_header`]'s `Frame Time:` line does (any blanks between the
+/// words, tabs included): the line [`BvhReader::new`] stops its header at.
+fn is_frame_time_line(line: &str) -> bool {
+    let r = line.trim_start_matches([' ', '\t', '\r', '\n']);
+    (keyword("Frame"), blanks, nom::bytes::complete::tag::<_, _, PErr>("Time:"))
+        .parse(r)
+        .is_ok()
+}
+
 /// The whole header: hierarchy then motion header.
 pub fn header(i: &str) -> PResult<'_, Header> {
     let (r, joints) = hierarchy(i)?;
@@ -565,7 +574,7 @@ impl<R: BufRead> BvhReader<R> {
                 ));
             }
             text.push_str(&line);
-            if line.trim_start().starts_with("Frame Time") {
+            if is_frame_time_line(&line) {
                 break;
             }
         }
@@ -786,5 +795,20 @@ mod tests {
             e.starts_with("t.bvh:20:1: expected end of file after 1 frames"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn tab_between_frame_and_time_ends_the_streamed_header() {
+        // The grammar allows any blanks in `Frame Time:`; the streamed reader used to stop its
+        // header only at a space, so it swallowed the frames into the header.
+        let text = SMALL.replace("Frame Time:", "Frame\tTime:");
+        let whole = parse_str(&text, "f").unwrap();
+        let mut r = BvhReader::new(text.as_bytes(), "f", &ReadOptions::default()).unwrap();
+        let streamed = crate::io::formats::read_stream(&mut r, "f").unwrap();
+        assert_eq!(streamed.frame_count(), 2);
+        assert_eq!(whole.all_series(), streamed.all_series());
+        assert!(is_frame_time_line("  Frame \t Time: 0.5\r\n"));
+        assert!(!is_frame_time_line("Frames: 2\n"));
+        assert!(!is_frame_time_line("FrameTime: 0.5\n"));
     }
 }

@@ -26,7 +26,11 @@ pub fn bvh(data: &[u8]) -> Result<(), String> {
     if let Ok(text) = std::str::from_utf8(data) {
         let whole = parse_str(text, "f");
         if let (Ok(a), Ok(b)) = (&whole, &streamed) {
-            assert_eq!(a.all_series(), b.all_series(), "whole and streamed BVH differ");
+            assert_eq!(
+                a.all_series(),
+                b.all_series(),
+                "whole and streamed BVH differ"
+            );
         }
         assert_eq!(
             whole.is_ok(),

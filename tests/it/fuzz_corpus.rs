@@ -65,14 +65,33 @@ fn replay(target: &str, run: Harness) -> (usize, Vec<String>, Vec<String>) {
 }
 
 fn check(target: &str) {
-    let run = TARGETS.iter().find(|(t, _)| *t == target).expect("a known target").1;
+    let run = TARGETS
+        .iter()
+        .find(|(t, _)| *t == target)
+        .expect("a known target")
+        .1;
     let (n, panics, rejected) = replay(target, run);
-    assert!(n > 0, "fuzz/seeds/{target} and fuzz/corpus/{target} are empty");
-    assert!(panics.is_empty(), "{target}: panics on\n{}", panics.join("\n"));
-    assert!(rejected.is_empty(), "{target}: ok-* seeds rejected\n{}", rejected.join("\n"));
+    assert!(
+        n > 0,
+        "fuzz/seeds/{target} and fuzz/corpus/{target} are empty"
+    );
+    assert!(
+        panics.is_empty(),
+        "{target}: panics on\n{}",
+        panics.join("\n")
+    );
+    assert!(
+        rejected.is_empty(),
+        "{target}: ok-* seeds rejected\n{}",
+        rejected.join("\n")
+    );
     let oks = files(&fuzz_dir("seeds").join(target))
         .iter()
-        .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("ok-")))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("ok-"))
+        })
         .count();
     assert!(oks > 0, "fuzz/seeds/{target} holds no ok-* seed");
 }
@@ -112,17 +131,27 @@ fn every_fuzz_target_has_a_replayed_corpus() {
     let mut bins_sorted = bins.clone();
     known.sort_unstable();
     bins_sorted.sort_unstable();
-    assert_eq!(known, bins_sorted, "fuzz targets and replayed targets differ");
+    assert_eq!(
+        known, bins_sorted,
+        "fuzz targets and replayed targets differ"
+    );
     for sub in ["seeds", "corpus"] {
         for dir in files_or_dirs(&fuzz_dir(sub)) {
             let name = dir.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            assert!(known.contains(&name), "fuzz/{sub}/{name} belongs to no target");
+            assert!(
+                known.contains(&name),
+                "fuzz/{sub}/{name} belongs to no target"
+            );
         }
     }
 }
 
 fn files_or_dirs(dir: &Path) -> Vec<PathBuf> {
     std::fs::read_dir(dir)
-        .map(|rd| rd.map(|e| e.expect("a readable entry").path()).filter(|p| p.is_dir()).collect())
+        .map(|rd| {
+            rd.map(|e| e.expect("a readable entry").path())
+                .filter(|p| p.is_dir())
+                .collect()
+        })
         .unwrap_or_default()
 }

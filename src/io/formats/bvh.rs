@@ -333,7 +333,11 @@ fn fail_with_end_line(e: nom::Err<PErr<'_>>) -> nom::Err<PErr<'_>> {
 /// words, tabs included): the line [`BvhReader::new`] stops its header at.
 fn is_frame_time_line(line: &str) -> bool {
     let r = line.trim_start_matches([' ', '\t', '\r', '\n']);
-    (keyword("Frame"), blanks, nom::bytes::complete::tag::<_, _, PErr>("Time:"))
+    (
+        keyword("Frame"),
+        blanks,
+        nom::bytes::complete::tag::<_, _, PErr>("Time:"),
+    )
         .parse(r)
         .is_ok()
 }

@@ -124,11 +124,11 @@ pub fn pack(data: &[u8]) -> Result<(), String> {
     );
     assert!((0.0..=1.0).contains(&s.overlap), "overlap out of range");
     assert!(
-        cfg.motion_gate.map_or(true, |g| g >= 1.0) && cfg.budget != Some(0),
+        cfg.motion_gate.is_none_or(|g| g >= 1.0) && cfg.budget != Some(0),
         "gate or budget out of range"
     );
     assert!(
-        cfg.refine.map_or(true, |f| f > 0.0 && f <= 1.0),
+        cfg.refine.is_none_or(|f| f > 0.0 && f <= 1.0),
         "refinement out of range"
     );
     let mut out = [Feature::default(); 64];

@@ -23,7 +23,7 @@ fn main() {
         if !p.is_file() {
             panic!(
                 "{} is missing: write the firmware's inputs first, e.g. \
-                 morphmatch embed --templates PACK --out {} FILES (README, \"On a microcontroller\")",
+                 morphmatch embed --templates PACK --out {} FILES (docs/firmware.md)",
                 p.display(),
                 dir.display()
             );

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The Cortex-M4F example end to end, from the current host code (README, "On a microcontroller"):
+# The Cortex-M4F example end to end, from the current host code (docs/firmware.md):
 #  1. build the host binary and, with it, a pack of 8 templates over 6 joints of the bundled CMU
 #     clips (templates.csv) and the firmware's inputs (`morphmatch embed`) in generated/;
 #  2. check that the expected events are what `morphmatch spot --json` prints for those files;
@@ -18,8 +18,8 @@ gen=${MORPHMATCH_FW_INPUTS:-$here/generated}
 joints=LeftArm,RightArm,LeftUpLeg,RightUpLeg,LeftLeg,RightLeg
 clips=(07_01 09_01 02_04 06_08)
 # The matcher evaluates every 4th frame (30 Hz at 120 Hz) and spends at most 1,800 units of
-# work a frame (EMD cost-matrix cells; templates build --hop, --budget; README "On a
-# microcontroller"), the least that keeps the 8 gestures of an unlimited matcher; both can be
+# work a frame (EMD cost-matrix cells; templates build --hop, --budget; docs/firmware.md),
+# the least that keeps the 8 gestures of an unlimited matcher; both can be
 # overridden. The pack records them: embed, spot and the firmware take them from it.
 budget=${MORPHMATCH_FW_BUDGET:-1800}
 hop=${MORPHMATCH_FW_HOP:-4}

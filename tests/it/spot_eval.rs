@@ -1,4 +1,4 @@
-//! The spotting evaluation's matching rule and scores (README, "Spotting") on hand-made cases.
+//! The spotting evaluation's matching rule and scores (docs/measurements.md, "Spotting") on hand-made cases.
 
 use std::collections::BTreeMap;
 

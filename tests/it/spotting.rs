@@ -164,9 +164,9 @@ fn cli_config() -> MatcherConfig {
 /// the nearest other template), plain and refined at 0.1 and 0.05, with the test's matcher and
 /// with the CLI's: refined features have fewer than half the plain features' differing events.
 /// `cargo test --release --test it -- --ignored refined_features_halve --nocapture` prints the
-/// table of the README.
+/// table of docs/measurements.md ("Spotting").
 #[test]
-#[ignore = "a survey: 54 matcher runs a mode over the bundled clips, for the README's figures"]
+#[ignore = "a survey: 54 matcher runs a mode over the bundled clips, for the figures of docs/measurements.md"]
 fn refined_features_halve_the_differing_events_over_nine_template_sets() {
     let clips = clips();
     let modes = [None, Some(0.1), Some(0.05)];
@@ -205,8 +205,8 @@ fn middle_templates(clips: &[(String, Clip)]) -> TemplateSet {
 
 /// With plain incremental features at most 55% of the events differ from batch Douglas-Peucker's
 /// (at least 8 events). Opening-window key points differ from batch DP's by about epsilon per
-/// joint, which moves distances near a threshold across it (README, "Incremental against batch
-/// features").
+/// joint, which moves distances near a threshold across it (docs/measurements.md, "Spotting",
+/// incremental against batch features).
 #[test]
 fn plain_incremental_events_differ_from_batch_in_at_most_55_percent() {
     let clips = clips();

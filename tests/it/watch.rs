@@ -663,7 +663,7 @@ fn the_demo_scores_a_macro_f1_of_at_least_0_5() {
         .unwrap()
         .parse()
         .unwrap();
-    // The bundled pack's score is in the README, "Watching a live stream".
+    // The bundled pack's score is in docs/measurements.md, "Spotting" (the demo).
     assert!(f1 >= 0.5, "macro F1 {f1}: {text}");
 }
 

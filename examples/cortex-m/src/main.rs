@@ -1,6 +1,6 @@
 //! # morphmatch's core on a Cortex-M4F
 //!
-//! Runs under QEMU's `mps2-an386` board (README, "On a microcontroller"). It embeds a template
+//! Runs under QEMU's `mps2-an386` board (docs/firmware.md). It embeds a template
 //! pack and recorded streams written by `morphmatch embed` (`build.rs` finds them), sets the
 //! core's streaming matcher up with the settings the pack records (`Pack::settings`), feeds every
 //! frame to it at a small part's capacities (6 joints, a 256-frame

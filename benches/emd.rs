@@ -9,21 +9,9 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use morphmatch::cli::bench::random_features as features;
 use morphmatch_core::dtw::{dtw, FrameMetric};
 use morphmatch_core::{EmdSolver, Feature, Ground, JointKind, Sample};
-
-/// `n` random features: coordinates and time uniform in [0, 100), masses in (0, 1] normalised.
-fn features(rng: &mut fastrand::Rng, n: usize) -> Vec<Feature> {
-    let mut v: Vec<Feature> = (0..n)
-        .map(|_| {
-            let mut c = || rng.f32() * 100.0;
-            Feature::new([c(), c(), c()], c(), 1.0 - rng.f32())
-        })
-        .collect();
-    let total: f32 = v.iter().map(|f| f.m).sum();
-    v.iter_mut().for_each(|f| f.m /= total);
-    v
-}
 
 fn emd(c: &mut Criterion) {
     let mut rng = fastrand::Rng::with_seed(7);

@@ -407,10 +407,11 @@ pub struct ProtocolArgs {
 
     /// Uniform Scaling: frames of the query's prefix compared.
     ///
-    /// 128, as the paper; a clip shorter than this is an error.
-    #[arg(long, value_name = "N", default_value_t = 128,
+    /// 128 as the paper, or the shortest clip's length when a clip is shorter (`eval` and
+    /// `search` say so). Given explicitly, a clip shorter than N is an error.
+    #[arg(long, value_name = "N",
           value_parser = clap::value_parser!(u32).range(2..=(1 << 20)))]
-    pub us_query: u32,
+    pub us_query: Option<u32>,
 
     /// Uniform Scaling: the largest stretch factor of a candidate's prefix.
     ///
@@ -446,34 +447,67 @@ pub struct ProtocolArgs {
     #[arg(long, value_name = "WEIGHTING", value_enum)]
     pub weighting: Option<Weighting>,
 
-    /// Add the root's horizontal velocity in the body's heading frame as a pseudo-joint, scaled.
+    /// Scale of the moving root's velocity pseudo-joint (body heights per second times SCALE).
     ///
-    /// SCALE multiplies the velocity (data units per second; CMU BVH: inches-like units) to make
-    /// it comparable with the joints' degrees. Off by default.
-    #[arg(long, value_name = "SCALE", value_parser = ranged::<f32>("a number", Interval::NON_NEGATIVE))]
+    /// The moving root's horizontal velocity in its heading frame is a pseudo-joint by default
+    /// (docs/design.md, "The root"), in body heights per second from the skeleton's offsets, so
+    /// that one scale serves inch, centimetre and metre files. SCALE makes it comparable with
+    /// the joints' degrees; the default is 300. Given explicitly, clips without a moving root
+    /// or a skeleton are an error; by default they go without it.
+    #[arg(long, value_name = "SCALE", value_parser = ranged::<f32>("a number", Interval::NON_NEGATIVE),
+          conflicts_with = "no_root_velocity")]
     pub root_velocity: Option<f32>,
 
     /// The root-velocity pseudo-joint's weight.
-    #[arg(long, value_name = "W", default_value_t = 1.0, value_parser = ranged::<f32>("a number", Interval::NON_NEGATIVE),
-          requires = "root_velocity")]
-    pub root_velocity_weight: f32,
+    #[arg(long, value_name = "W", value_parser = ranged::<f32>("a number", Interval::NON_NEGATIVE))]
+    pub root_velocity_weight: Option<f32>,
+
+    /// Leave the root-velocity pseudo-joint out: the paper's joints only.
+    #[arg(long)]
+    pub no_root_velocity: bool,
+
+    /// The moving root: the joint whose translation carries the body.
+    ///
+    /// By default the topmost joint whose translation channels vary (`info` prints it), so that
+    /// a static root bone above the hips is passed over.
+    #[arg(long, value_name = "JOINT")]
+    pub root: Option<String>,
 }
 
+/// Uniform Scaling's query length unless a clip is shorter (the paper's 128).
+pub const DEFAULT_US_QUERY: usize = 128;
+
 impl ProtocolArgs {
+    /// Uniform Scaling's query adapted to a database whose shortest clip has `shortest`
+    /// frames: without `--us-query`, `min(128, shortest)` (at least 2); `Some(n)` when that
+    /// differs from 128, for the report to say so.
+    pub fn adapt_us_query(&self, protocol: &mut Protocol, shortest: usize) -> Option<usize> {
+        if self.us_query.is_some() || shortest >= protocol.us_query {
+            return None;
+        }
+        protocol.us_query = shortest.max(2);
+        Some(protocol.us_query)
+    }
+
     /// The protocol these flags ask for, with `epsilon` and `lambda` defaults given.
     pub fn protocol(&self, epsilon: f32, lambda: f32) -> Protocol {
         Protocol {
             frames: self.frames as usize,
             band: self.band,
-            us_query: self.us_query as usize,
+            us_query: self.us_query.map_or(DEFAULT_US_QUERY, |n| n as usize),
             us_max_stretch: self.us_stretch,
             epsilon: self.epsilon.unwrap_or(epsilon),
             lambda: self.lambda.unwrap_or(lambda),
             unwrap: !self.no_unwrap,
-            root_velocity: self.root_velocity.map(|scale| RootVelocity {
-                scale,
-                weight: self.root_velocity_weight,
+            root_velocity: (!self.no_root_velocity).then(|| {
+                let d = RootVelocity::DEFAULT;
+                RootVelocity {
+                    scale: self.root_velocity.unwrap_or(d.scale),
+                    weight: self.root_velocity_weight.unwrap_or(d.weight),
+                    optional: self.root_velocity.is_none() && self.root.is_none(),
+                }
             }),
+            root: self.root.clone(),
         }
     }
 

@@ -12,6 +12,7 @@
 //! resampling to N frames or to a frame rate ([`Clip::resample`], [`Clip::resample_fps`]: linear,
 //! and for angle joints along the shorter arc), and per-joint features ([`Clip::features`]).
 
+pub mod root;
 pub mod weights;
 
 use std::fmt;
@@ -28,6 +29,19 @@ pub struct Track {
     pub series: Vec<Sample>,
 }
 
+/// A node of the skeleton's hierarchy, as the file declares it: a joint (BVH), a bone (ASF) or a
+/// static bone without channels. The clip's joints and translation tracks refer to nodes by name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Node {
+    /// Its name (a joint's or a track's name when it has channels).
+    pub name: String,
+    /// Index of its parent node, `None` for a root.
+    pub parent: Option<usize>,
+    /// Where it sits relative to its parent in the rest pose, in the file's units (BVH: the
+    /// joint's `OFFSET`; ASF: the bone's end, `direction` times `length`).
+    pub offset: [f32; 3],
+}
+
 /// A clip operation that cannot be done.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ClipError {
@@ -42,6 +56,8 @@ pub enum ClipError {
     },
     /// No joint of that name.
     NoJoint(String),
+    /// A joint named as the moving root that has no translation channels.
+    NoTranslation(String),
     /// A resampling target that is not usable (zero frames, non-positive rate).
     BadTarget(String),
     /// Douglas-Peucker failed on a joint.
@@ -61,6 +77,10 @@ impl fmt::Display for ClipError {
                 "frame range [{start}, {end}) is not a non-empty range within 0..{frames}"
             ),
             ClipError::NoJoint(j) => write!(f, "no joint named {j:?}"),
+            ClipError::NoTranslation(j) => write!(
+                f,
+                "joint {j:?} has no translation channels: it cannot be the moving root"
+            ),
             ClipError::BadTarget(m) => write!(f, "{m}"),
             ClipError::Simplify { joint, cause } => write!(f, "joint {joint}: {cause}"),
         }
@@ -83,6 +103,7 @@ pub struct Clip {
     fps_assumed: bool,
     series: Vec<Vec<Sample>>,
     tracks: Vec<Track>,
+    skeleton: Vec<Node>,
     times: Option<Vec<f64>>,
     first_frame: usize,
     frames: usize,
@@ -134,6 +155,7 @@ impl Clip {
             fps_assumed: false,
             series,
             tracks: Vec::new(),
+            skeleton: Vec::new(),
             times: None,
             first_frame: 0,
             frames,
@@ -236,9 +258,36 @@ impl Clip {
         &self.tracks
     }
 
-    /// The root's translation: the first track, which belongs to the first root in every format.
+    /// The first translation track, which belongs to the file's first root in every format
+    /// (the moving root, the joint that carries the body, is [`Clip::moving_root`]).
     pub fn root_translation(&self) -> Option<&[Sample]> {
         self.tracks.first().map(|t| t.series.as_slice())
+    }
+
+    /// The skeleton's hierarchy, where the format declares one (BVH, ASF; empty otherwise).
+    pub fn skeleton(&self) -> &[Node] {
+        &self.skeleton
+    }
+
+    /// Set the skeleton's hierarchy (for clips built in memory).
+    pub fn set_skeleton(&mut self, nodes: Vec<Node>) {
+        self.skeleton = nodes;
+    }
+
+    /// Add a translation track (for clips built in memory).
+    ///
+    /// # Errors
+    /// [`ClipError::BadTarget`] when its length is not the clip's frame count.
+    pub fn push_track(&mut self, track: Track) -> Result<(), ClipError> {
+        if track.series.len() != self.frames {
+            return Err(ClipError::BadTarget(format!(
+                "a track of {} frames in a clip of {}",
+                track.series.len(),
+                self.frames
+            )));
+        }
+        self.tracks.push(track);
+        Ok(())
     }
 
     /// Turn every translation track into a linear joint named `<joint>.t`, appended.
@@ -463,6 +512,7 @@ pub(crate) struct ClipParts {
     pub fps_assumed: bool,
     pub series: Vec<Vec<Sample>>,
     pub tracks: Vec<Track>,
+    pub skeleton: Vec<Node>,
     pub times: Option<Vec<f64>>,
     pub frames: usize,
     pub ignored: Vec<String>,
@@ -481,6 +531,7 @@ impl Clip {
             fps_assumed: p.fps_assumed,
             series: p.series,
             tracks: p.tracks,
+            skeleton: p.skeleton,
             times: p.times,
             first_frame: 0,
             frames: p.frames,

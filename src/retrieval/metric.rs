@@ -75,16 +75,32 @@ impl fmt::Display for Metric {
     }
 }
 
-/// The root's horizontal velocity as an extra linear pseudo-joint (docs/design.md, "The root").
+/// The moving root's horizontal velocity as an extra linear pseudo-joint (docs/design.md, "The
+/// root"; [`root_velocity`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RootVelocity {
-    /// Multiplies the velocity (data units per second) before it becomes the joint's samples.
+    /// Multiplies the velocity (body heights per second) before it becomes the joint's samples.
     pub scale: f32,
     /// The pseudo-joint's weight `W_j`.
     pub weight: f32,
+    /// When the clips cannot have it (no translation track, no skeleton to give a body
+    /// height), leave the pseudo-joint out instead of failing: the default's behaviour; a
+    /// velocity asked for explicitly is required.
+    pub optional: bool,
 }
 
-/// How clips are turned into comparable items: the paper's protocol by default.
+impl RootVelocity {
+    /// The default: scale 300 (a walk at 1.4 body heights per second becomes 420, the size of
+    /// the joints' angle changes), weight 1, left out for clips that cannot have it.
+    pub const DEFAULT: RootVelocity = RootVelocity {
+        scale: 300.0,
+        weight: 1.0,
+        optional: true,
+    };
+}
+
+/// How clips are turned into comparable items: the paper's protocol by default, with the
+/// moving root's velocity as a pseudo-joint ([`RootVelocity::DEFAULT`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Protocol {
     /// Frames every clip is resampled to for EMD, DTW and ED (paper: 128).
@@ -101,8 +117,10 @@ pub struct Protocol {
     pub lambda: f32,
     /// Unwrap angle channels within each clip first (docs/design.md, "Angles").
     pub unwrap: bool,
-    /// Add the root's heading-frame horizontal velocity as a pseudo-joint.
+    /// Add the moving root's heading-frame horizontal velocity as a pseudo-joint.
     pub root_velocity: Option<RootVelocity>,
+    /// The moving root's joint; `None` finds it from the data ([`Clip::moving_root`]).
+    pub root: Option<String>,
 }
 
 impl Default for Protocol {
@@ -115,7 +133,8 @@ impl Default for Protocol {
             epsilon: morphmatch_core::simplify::DEFAULT_EPSILON,
             lambda: morphmatch_core::emd::DEFAULT_LAMBDA,
             unwrap: true,
-            root_velocity: None,
+            root_velocity: Some(RootVelocity::DEFAULT),
+            root: None,
         }
     }
 }
@@ -202,6 +221,15 @@ impl Space {
         }
         let mut weights = weights;
         let mut kinds = like.kinds().to_vec();
+        let mut protocol = protocol;
+        if let Some(rv) = protocol.root_velocity {
+            if let Err(e) = root_velocity(like, protocol.root.as_deref(), rv.scale) {
+                if !rv.optional {
+                    return Err(e.context(like.source.clone()));
+                }
+                protocol.root_velocity = None;
+            }
+        }
         if let Some(rv) = protocol.root_velocity {
             weights.push(rv.weight);
             kinds.push(JointKind::Linear);
@@ -248,7 +276,10 @@ impl Space {
                 .map_err(|e| Error::new(e).context(ctx()))?;
         }
         let velocity = match self.protocol.root_velocity {
-            Some(rv) => Some(root_velocity(&c, rv.scale).map_err(|e| e.context(ctx()))?),
+            Some(rv) => Some(
+                root_velocity(&c, self.protocol.root.as_deref(), rv.scale)
+                    .map_err(|e| e.context(ctx()))?,
+            ),
             None => None,
         };
         match self.metric {
@@ -273,7 +304,7 @@ impl Space {
                 let frames = c.frame_count();
                 if self.metric == Metric::Us && frames < self.protocol.us_query {
                     return Err(Error::new(format!(
-                        "{frames} frames, fewer than Uniform Scaling's query of {}",
+                        "{frames} frames, fewer than Uniform Scaling's query of {} (--us-query {frames} or less compares it)",
                         self.protocol.us_query
                     ))
                     .context(ctx()));
@@ -294,49 +325,38 @@ impl Space {
     }
 }
 
-/// The root's horizontal velocity in the body's heading frame, one sample a frame: x lateral,
-/// z forward, y 0, in data units per second times `scale` (docs/design.md, "The root").
+/// The moving root's horizontal velocity in its heading frame, one sample a frame: x lateral,
+/// z forward, y 0, in body heights per second times `scale` (docs/design.md, "The root").
 ///
-/// The heading is the yaw of the root rotation's forward axis (+z of the root's frame) projected
-/// on the ground plane: the rotation is built from the root's three Euler channels in the
-/// order the file gives them (BVH and ASF: intrinsic, e.g. `Zrotation Yrotation Xrotation` is
-/// `Rz · Ry · Rx`). Y is up, as in CMU's BVH and ASF files. Velocity is a central difference of
-/// the root translation (one-sided at the ends).
+/// The moving root is joint `root` when given, else the one [`Clip::moving_root`] finds; its
+/// world path and heading come from [`Clip::root_path`]; the body height is
+/// [`Clip::body_height`] (the root's rest height above the skeleton's lowest point), so that one
+/// scale serves files in inches, centimetres and metres alike. Velocity is a central
+/// difference of the world position (one-sided at the ends), rotated by minus the heading: the
+/// same motion facing any direction gives the same samples.
 ///
 /// # Errors
-/// A clip without a root translation, or whose first joint is not three rotation channels.
-pub fn root_velocity(clip: &Clip, scale: f32) -> Result<Vec<Sample>, Error> {
-    let t = clip
-        .root_translation()
+/// A clip without a translation track, a `root` it does not have, or a skeleton that gives no
+/// body height.
+pub fn root_velocity(clip: &Clip, root: Option<&str>, scale: f32) -> Result<Vec<Sample>, Error> {
+    let track = clip
+        .moving_root(root)
+        .map_err(Error::new)?
         .ok_or_else(|| Error::new("no root translation for the root-velocity pseudo-joint"))?;
-    if clip.kinds().first() != Some(&JointKind::Angle) {
-        return Err(Error::new(
-            "the root-velocity pseudo-joint needs the first joint to be the root's rotation",
-        ));
-    }
-    let order: Vec<u8> = clip.channels()[0]
-        .split_whitespace()
-        .filter_map(|c| {
-            let c = c.to_ascii_lowercase();
-            match c.trim_start_matches('r').chars().next() {
-                Some('x') => Some(0),
-                Some('y') => Some(1),
-                Some('z') => Some(2),
-                _ => None,
-            }
-        })
-        .collect();
-    if order.len() != 3 {
-        return Err(Error::new(format!(
-            "cannot tell the root's Euler order from its channels {:?}",
-            clip.channels()[0]
-        )));
-    }
+    let height = clip.body_height(track).ok_or_else(|| {
+        Error::new(format!(
+            "no body height for the root-velocity pseudo-joint: the skeleton gives no offsets below \
+             {} (the moving root)",
+            clip.translations()[track].joint
+        ))
+    })?;
+    let path = clip.root_path(track).map_err(Error::new)?;
+    let t = &path.positions;
     let n = t.len();
     let fps = clip.fps() as f32;
-    let rot = clip.series(0);
+    let k = scale / height;
     let mut out = Vec::with_capacity(n);
-    for (f, &r) in rot.iter().enumerate().take(n) {
+    for (f, &h) in path.headings.iter().enumerate() {
         let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
         let dt = (b - a) as f32 / fps;
         let (vx, vz) = if dt > 0.0 {
@@ -344,42 +364,13 @@ pub fn root_velocity(clip: &Clip, scale: f32) -> Result<Vec<Sample>, Error> {
         } else {
             (0.0, 0.0)
         };
-        let h = heading(r, &order);
         let (s, c) = h.sin_cos();
         // Rotate the world velocity by -heading about y: forward becomes +z.
         let lateral = c * vx - s * vz;
         let forward = s * vx + c * vz;
-        out.push([lateral * scale, 0.0, forward * scale]);
+        out.push([lateral * k, 0.0, forward * k]);
     }
     Ok(out)
-}
-
-/// The yaw (radians, about +y) of the root's forward axis; `order[i]` is the axis (0 x, 1 y,
-/// 2 z) of the rotation whose angle is channel `i` of `r` (degrees), applied intrinsically.
-fn heading(r: Sample, order: &[u8]) -> f32 {
-    let mut m = [[1.0f32, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    for (i, &axis) in order.iter().enumerate() {
-        let (s, c) = r[i].to_radians().sin_cos();
-        let e = match axis {
-            0 => [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]],
-            1 => [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]],
-            _ => [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
-        };
-        let mut p = [[0.0f32; 3]; 3];
-        for (row, pr) in p.iter_mut().enumerate() {
-            for (col, v) in pr.iter_mut().enumerate() {
-                *v = (0..3).map(|k| m[row][k] * e[k][col]).sum();
-            }
-        }
-        m = p;
-    }
-    // The forward axis in the world: the rotation's third column.
-    let (fx, fz) = (m[0][2], m[2][2]);
-    if fx == 0.0 && fz == 0.0 {
-        0.0
-    } else {
-        fx.atan2(fz)
-    }
 }
 
 /// The frame distance `sum_j W_j |a_j - b_j|` (module docs), angles modulo 360.
@@ -711,13 +702,5 @@ mod tests {
         assert!((d - 5f32.sqrt()).abs() < 1e-6);
         assert_eq!(m.distance(&s, &qa, &qb, 2.0).unwrap(), Outcome::Pruned);
         assert_eq!(m.distance(&s, &qa, &qb, 2.5).unwrap(), Outcome::Exact(d));
-    }
-
-    #[test]
-    fn heading_of_a_yaw_rotation() {
-        // Yaw only (Y is the middle channel of ZYX): the forward axis turns by that angle.
-        let h = heading([0.0, 90.0, 0.0], &[2, 1, 0]);
-        assert!((h - std::f32::consts::FRAC_PI_2).abs() < 1e-5, "{h}");
-        assert!(heading([0.0, 0.0, 0.0], &[2, 1, 0]).abs() < 1e-6);
     }
 }

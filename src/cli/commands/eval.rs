@@ -23,7 +23,8 @@ use crate::io::manifest;
 use crate::json;
 use crate::retrieval::eval::{self, Matrix, PrSummary, RECALL_LEVELS};
 use crate::retrieval::metric::prepare_all;
-use crate::retrieval::metric::Metric;
+use crate::motion::Clip;
+use crate::retrieval::metric::{Metric, Protocol};
 use crate::retrieval::plot;
 
 /// Arguments of `eval`.
@@ -144,11 +145,24 @@ pub fn run(a: &EvalArgs) -> Result<u8, Error> {
             .filter(|m| m.available())
             .collect(),
     };
-    let protocol = a.protocol.paper();
+    let mut protocol = a.protocol.paper();
+    let shortest = segs.iter().map(|s| s.clip.frame_count()).min().unwrap_or(0);
+    let mut notes = Vec::new();
+    if let Some(n) = a.protocol.adapt_us_query(&mut protocol, shortest) {
+        if metrics.contains(&Metric::Us) {
+            notes.push(format!(
+                "Uniform Scaling's query: {n} frames, the shortest clip's length (128 at most; --us-query sets it)"
+            ));
+        }
+    }
     let order = eval::label_order(&labels);
     let mut runs = Vec::new();
     for &metric in &metrics {
         let space = a.protocol.space(metric, protocol.clone(), &segs[0].clip)?;
+        if runs.is_empty() {
+            notes.push(root_note(&space.protocol, &segs[0].clip));
+        }
+        let protocol_used = space.protocol.clone();
         let t0 = Instant::now();
         let items = prepare_all(&space, segs.iter().map(|s| &s.clip))?;
         let prepare_s = t0.elapsed().as_secs_f64();
@@ -176,6 +190,7 @@ pub fn run(a: &EvalArgs) -> Result<u8, Error> {
             all,
             per_label,
         });
+        protocol = protocol_used;
     }
     let report = to_json(a, &protocol, &labels, &runs);
     if let Some(dir) = &a.out {
@@ -185,7 +200,7 @@ pub fn run(a: &EvalArgs) -> Result<u8, Error> {
     if a.json {
         writeln!(out, "{report}")?;
     } else {
-        out.write_all(text_report(a, &labels, &order, &runs).as_bytes())?;
+        out.write_all(text_report(a, &labels, &order, &runs, &notes).as_bytes())?;
     }
     out.flush()?;
     Ok(EXIT_OK)
@@ -247,12 +262,39 @@ fn to_json(
                 || format!("{:?}", a.protocol.weighting.unwrap_or(crate::motion::weights::DEFAULT_WEIGHTING)).to_lowercase(),
                 |w| w.display().to_string()),
             "root_velocity": p.root_velocity.map(|r| json!({"scale": json::f32(r.scale), "weight": json::f32(r.weight)})),
+            "root": p.root,
         },
         "metrics": metrics,
     })
 }
 
-fn text_report(a: &EvalArgs, labels: &[String], order: &[String], runs: &[MetricRun]) -> String {
+/// What the report says of the root-velocity pseudo-joint: on (scale, weight, the moving root of
+/// the first clip) or off.
+pub fn root_note(p: &Protocol, like: &Clip) -> String {
+    match p.root_velocity {
+        Some(rv) => {
+            let root = like
+                .moving_root(p.root.as_deref())
+                .ok()
+                .flatten()
+                .map_or("?", |t| like.translations()[t].joint.as_str());
+            format!(
+                "root velocity: on, scale {} body heights/s, weight {}, moving root {root}",
+                json::f32(rv.scale),
+                json::f32(rv.weight)
+            )
+        }
+        None => "root velocity: off".to_string(),
+    }
+}
+
+fn text_report(
+    a: &EvalArgs,
+    labels: &[String],
+    order: &[String],
+    runs: &[MetricRun],
+    notes: &[String],
+) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -266,6 +308,9 @@ fn text_report(a: &EvalArgs, labels: &[String], order: &[String], runs: &[Metric
             .collect::<Vec<_>>()
             .join(", ")
     );
+    for n in notes {
+        let _ = writeln!(s, "{n}");
+    }
     let _ = writeln!(
         s,
         "\nmean average precision and interpolated precision at recall:"

@@ -76,7 +76,21 @@ pub fn run(a: &SearchArgs) -> Result<u8, Error> {
     let db = search::load(&a.db, &opts, &a.ext)?;
     let query = a.read.read(&a.query)?;
     let like = db.first().map_or(&query, |i| &i.clip);
-    let space = a.protocol.space(a.metric, a.protocol.paper(), like)?;
+    let mut protocol = a.protocol.paper();
+    let shortest = db
+        .iter()
+        .map(|i| i.clip.frame_count())
+        .chain([query.frame_count()])
+        .min()
+        .unwrap_or(0);
+    if let Some(n) = a.protocol.adapt_us_query(&mut protocol, shortest) {
+        if a.metric == Metric::Us && !a.json {
+            eprintln!(
+                "morphmatch: Uniform Scaling's query: {n} frames, the shortest clip's length (128 at most; --us-query sets it)"
+            );
+        }
+    }
+    let space = a.protocol.space(a.metric, protocol, like)?;
     let t0 = Instant::now();
     let items = prepare_all(&space, db.iter().map(|i| &i.clip))?;
     let q = space.prepare(&query)?;

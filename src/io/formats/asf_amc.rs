@@ -73,6 +73,9 @@ pub struct Bone {
     pub dof: Vec<Dof>,
     /// Its parent's name, from `:hierarchy`.
     pub parent: Option<String>,
+    /// Where the bone ends relative to where it starts, in the rest pose: `direction` times
+    /// `length` (zero when the bone does not say).
+    pub offset: [f32; 3],
 }
 
 /// A parsed ASF skeleton.
@@ -261,6 +264,7 @@ pub fn bone(i: &str) -> PResult<'_, Bone> {
     }
     let (mut r, _) = rest_of_line(r)?;
     let (mut name, mut dofs) = (None, Vec::new());
+    let (mut direction, mut length) = ([0.0f32; 3], 0.0f32);
     loop {
         let (r2, _) = skip_lines(r)?;
         if r2.is_empty() || r2.starts_with(':') {
@@ -277,6 +281,7 @@ pub fn bone(i: &str) -> PResult<'_, Bone> {
                             name: n,
                             dof: dofs,
                             parent: None,
+                            offset: direction.map(|d| d * length),
                         },
                     )),
                     None => PErr::fail(r2, "a name line in the bone"),
@@ -295,8 +300,16 @@ pub fn bone(i: &str) -> PResult<'_, Bone> {
                 dofs = d;
                 r = r4;
             }
-            "direction" => r = numbers_line(r3, 3)?.0,
-            "length" => r = numbers_line(r3, 1)?.0,
+            "direction" => {
+                let (r4, v) = numbers_line(r3, 3)?;
+                direction = [v[0], v[1], v[2]];
+                r = r4;
+            }
+            "length" => {
+                let (r4, v) = numbers_line(r3, 1)?;
+                length = v[0];
+                r = r4;
+            }
             "limits" => {
                 let (mut r4, _) = limit_pair(r3).map_err(to_failure)?;
                 while limit_pair(r4).is_ok() {
@@ -430,6 +443,29 @@ pub fn parse_asf(text: &str, file: &str) -> Result<Skeleton, FormatError> {
     asf(text)
         .map(|(_, s)| s)
         .map_err(|e| to_format_error(file, text, 1, e))
+}
+
+/// The skeleton's hierarchy as nodes: `root` first (at the origin), then the bones in
+/// `:bonedata` order; a bone whose parent is not known hangs from `root`.
+fn asf_nodes(skel: &Skeleton) -> Vec<crate::motion::Node> {
+    let mut nodes = vec![crate::motion::Node {
+        name: "root".into(),
+        parent: None,
+        offset: [0.0; 3],
+    }];
+    for b in &skel.bones {
+        let parent = match &b.parent {
+            Some(p) if p == "root" => Some(0),
+            Some(p) => skel.bones.iter().position(|x| &x.name == p).map(|i| i + 1),
+            None => Some(0),
+        };
+        nodes.push(crate::motion::Node {
+            name: b.name.clone(),
+            parent: parent.or(Some(0)),
+            offset: b.offset,
+        });
+    }
+    nodes
 }
 
 /// Where one AMC value goes.
@@ -579,6 +615,7 @@ impl<R: BufRead> AmcReader<R> {
                 fps_assumed: opts.fps.is_none(),
                 declared_frames: None,
                 ignored: Vec::new(),
+                skeleton: asf_nodes(&skel),
             },
             bones,
             required,

@@ -463,6 +463,15 @@ fn stream_header(h: &Header) -> (StreamHeader, Decoder) {
             fps_assumed: false,
             declared_frames: Some(h.frames),
             ignored: Vec::new(),
+            skeleton: h
+                .joints
+                .iter()
+                .map(|j| crate::motion::Node {
+                    name: j.name.clone(),
+                    parent: j.parent,
+                    offset: j.offset,
+                })
+                .collect(),
         },
         dec,
     )

@@ -389,6 +389,7 @@ impl<R: BufRead> CsvReader<R> {
             fps_assumed: opts.fps.is_none() && !has_time,
             declared_frames: None,
             ignored,
+            skeleton: Vec::new(),
         };
         Ok(CsvReader {
             reader,

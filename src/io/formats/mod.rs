@@ -411,6 +411,8 @@ pub struct StreamHeader {
     pub declared_frames: Option<u64>,
     /// Columns present but not used (delimited text).
     pub ignored: Vec<String>,
+    /// The skeleton's hierarchy, where the format declares one (BVH, ASF).
+    pub skeleton: Vec<crate::motion::Node>,
 }
 
 /// A motion read a frame at a time; memory does not depend on the number of frames.
@@ -735,6 +737,7 @@ impl ClipBuilder {
                 .zip(self.tracks)
                 .map(|(joint, series)| Track { joint, series })
                 .collect(),
+            skeleton: h.skeleton,
             times,
             frames: self.frames,
             ignored: h.ignored,

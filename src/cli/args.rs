@@ -462,6 +462,10 @@ pub struct ProtocolArgs {
     #[arg(long, value_name = "W", value_parser = ranged::<f32>("a number", Interval::NON_NEGATIVE))]
     pub root_velocity_weight: Option<f32>,
 
+    /// The root-velocity pseudo-joint's own Douglas-Peucker tolerance (EMD), in its scaled units.
+    #[arg(long, value_name = "E", value_parser = ranged::<f32>("a number", Interval::NON_NEGATIVE))]
+    pub root_velocity_epsilon: Option<f32>,
+
     /// Leave the root-velocity pseudo-joint out: the paper's joints only.
     #[arg(long)]
     pub no_root_velocity: bool,
@@ -504,6 +508,7 @@ impl ProtocolArgs {
                 RootVelocity {
                     scale: self.root_velocity.unwrap_or(d.scale),
                     weight: self.root_velocity_weight.unwrap_or(d.weight),
+                    epsilon: self.root_velocity_epsilon.unwrap_or(d.epsilon),
                     optional: self.root_velocity.is_none() && self.root.is_none(),
                 }
             }),

@@ -75,7 +75,7 @@ impl fmt::Display for Metric {
     }
 }
 
-/// The moving root's horizontal velocity as an extra linear pseudo-joint (docs/design.md, "The
+/// The moving root's heading-frame velocity as an extra linear pseudo-joint (docs/design.md, "The
 /// root"; [`root_velocity`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RootVelocity {
@@ -83,6 +83,8 @@ pub struct RootVelocity {
     pub scale: f32,
     /// The pseudo-joint's weight `W_j`.
     pub weight: f32,
+    /// Its own Douglas-Peucker tolerance (EMD), in the scaled units.
+    pub epsilon: f32,
     /// When the clips cannot have it (no translation track, no skeleton to give a body
     /// height), leave the pseudo-joint out instead of failing: the default's behaviour; a
     /// velocity asked for explicitly is required.
@@ -90,11 +92,14 @@ pub struct RootVelocity {
 }
 
 impl RootVelocity {
-    /// The default: scale 300 (a walk at 1.4 body heights per second becomes 420, the size of
-    /// the joints' angle changes), weight 1, left out for clips that cannot have it.
+    /// The default, by measurement on the CMU benchmark (docs/measurements.md): scale 300 (a
+    /// walk at 1.4 body heights per second becomes 420, the size of the joints' angle
+    /// changes), weight 1, tolerance 40 (10 keeps most frames of the curve as key points and
+    /// costs EMD six times its time for the same ranking), left out for clips that cannot have it.
     pub const DEFAULT: RootVelocity = RootVelocity {
         scale: 300.0,
         weight: 1.0,
+        epsilon: 40.0,
         optional: true,
     };
 }
@@ -117,7 +122,7 @@ pub struct Protocol {
     pub lambda: f32,
     /// Unwrap angle channels within each clip first (docs/design.md, "Angles").
     pub unwrap: bool,
-    /// Add the moving root's heading-frame horizontal velocity as a pseudo-joint.
+    /// Add the moving root's heading-frame velocity as a pseudo-joint.
     pub root_velocity: Option<RootVelocity>,
     /// The moving root's joint; `None` finds it from the data ([`Clip::moving_root`]).
     pub root: Option<String>,
@@ -294,7 +299,8 @@ impl Space {
                         c.fps(),
                     )
                     .map_err(|e| Error::new(e).context(ctx()))?;
-                    let vf = MotionFeatures::of(&vc, self.protocol.epsilon, self.protocol.lambda)
+                    let eps = self.protocol.root_velocity.map_or(self.protocol.epsilon, |r| r.epsilon);
+                    let vf = MotionFeatures::of(&vc, eps, self.protocol.lambda)
                         .map_err(|e| Error::new(e).context(ctx()))?;
                     f.extend(vf);
                 }
@@ -325,8 +331,8 @@ impl Space {
     }
 }
 
-/// The moving root's horizontal velocity in its heading frame, one sample a frame: x lateral,
-/// z forward, y 0, in body heights per second times `scale` (docs/design.md, "The root").
+/// The moving root's velocity in its heading frame, one sample a frame: x lateral, y up, z
+/// forward, in body heights per second times `scale` (docs/design.md, "The root").
 ///
 /// The moving root is joint `root` when given, else the one [`Clip::moving_root`] finds; its
 /// world path and heading come from [`Clip::root_path`]; the body height is
@@ -359,16 +365,16 @@ pub fn root_velocity(clip: &Clip, root: Option<&str>, scale: f32) -> Result<Vec<
     for (f, &h) in path.headings.iter().enumerate() {
         let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
         let dt = (b - a) as f32 / fps;
-        let (vx, vz) = if dt > 0.0 {
-            ((t[b][0] - t[a][0]) / dt, (t[b][2] - t[a][2]) / dt)
+        let v = if dt > 0.0 {
+            [0, 1, 2].map(|c| (t[b][c] - t[a][c]) / dt)
         } else {
-            (0.0, 0.0)
+            [0.0; 3]
         };
         let (s, c) = h.sin_cos();
         // Rotate the world velocity by -heading about y: forward becomes +z.
-        let lateral = c * vx - s * vz;
-        let forward = s * vx + c * vz;
-        out.push([lateral * k, 0.0, forward * k]);
+        let lateral = c * v[0] - s * v[2];
+        let forward = s * v[0] + c * v[2];
+        out.push([lateral * k, v[1] * k, forward * k]);
     }
     Ok(out)
 }

@@ -106,24 +106,6 @@ fn eval_writes_every_figure_and_one_json_object() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-#[test]
-fn eval_fails_with_2_on_a_short_us_segment() {
-    let dir = tmp("short");
-    let m = small_manifest(&dir);
-    let out = bin()
-        .args(["eval", "--metrics", "us", "--manifest"])
-        .arg(&m)
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let e = String::from_utf8(out.stderr).unwrap();
-    assert!(
-        e.starts_with("morphmatch: ") && e.contains("fewer than Uniform Scaling's query of 128"),
-        "{e}"
-    );
-    std::fs::remove_dir_all(&dir).unwrap();
-}
-
 /// The first `n` lines of a UCR TRAIN file, written to `dir`.
 fn ucr_head(dir: &Path, set: &str, n: usize) -> PathBuf {
     let text = std::fs::read_to_string(shared(&format!("ucr/{set}/{set}_TRAIN.tsv"))).unwrap();

@@ -11,6 +11,7 @@ mod formats;
 mod fuzz_corpus;
 mod plot;
 mod retrieval;
+mod root;
 mod spot_eval;
 mod spotting;
 mod templates;

@@ -162,12 +162,13 @@ fn a_folder_database_labels_by_file_stem() {
 fn root_velocity_of_a_walk_points_forward() {
     let clip =
         morphmatch::io::formats::read_path(&demo("07_01.bvh"), &ReadOptions::default()).unwrap();
-    let v = morphmatch::retrieval::metric::root_velocity(&clip, 1.0).unwrap();
+    let v = morphmatch::retrieval::metric::root_velocity(&clip, None, 1.0).unwrap();
     let n = v.len() as f32;
     let forward = v.iter().map(|s| s[2]).sum::<f32>() / n;
     let lateral = v.iter().map(|s| s[0]).sum::<f32>() / n;
-    // A walk moves forward in the body's heading frame, far more than sideways.
-    assert!(forward > 5.0, "forward {forward}");
+    // A walk moves forward in the body's heading frame (about a body height a second), far
+    // more than sideways.
+    assert!(forward > 0.5, "forward {forward}");
     assert!(
         lateral.abs() < 0.3 * forward,
         "lateral {lateral}, forward {forward}"

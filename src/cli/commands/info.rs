@@ -23,9 +23,23 @@ pub struct InfoArgs {
     #[arg(long)]
     pub json: bool,
 
+    /// The moving root to report instead of the one found from the data (as `eval --root`).
+    #[arg(long, value_name = "JOINT")]
+    pub root: Option<String>,
+
     /// How to read the files.
     #[command(flatten)]
     pub read: ReadArgs,
+}
+
+/// The moving root (docs/design.md, "The root"): the joint `root` names, else the one found from
+/// the data, and the body height from the skeleton; `None` without translation tracks.
+///
+/// # Errors
+/// A `root` the clip does not have or that has no translation channels.
+pub fn moving_root(clip: &Clip, root: Option<&str>) -> Result<Option<(String, Option<f32>)>, Error> {
+    let t = clip.moving_root(root).map_err(|e| Error::new(e).context(clip.source.clone()))?;
+    Ok(t.map(|t| (clip.translations()[t].joint.clone(), clip.body_height(t))))
 }
 
 /// Channel layouts grouped: `Zrotation Yrotation Xrotation x31`.
@@ -44,8 +58,8 @@ fn layout_summary(clip: &Clip) -> String {
         .join(", ")
 }
 
-/// The text report of one clip.
-pub fn report(clip: &Clip) -> String {
+/// The text report of one clip, with its moving root (see [`moving_root`]).
+pub fn report(clip: &Clip, root: Option<&(String, Option<f32>)>) -> String {
     let channels: usize = clip
         .channels()
         .iter()
@@ -67,6 +81,12 @@ pub fn report(clip: &Clip) -> String {
             .map(|t| t.joint.as_str())
             .collect();
         s.push_str(&format!("  translation (kept apart): {}\n", t.join(" ")));
+    }
+    if let Some((joint, height)) = root {
+        s.push_str(&format!(
+            "  moving root: {joint} (body height {})\n",
+            height.map_or("unknown: no skeleton below it".to_string(), |h| json::f32(h).to_string())
+        ));
     }
     if !clip.ignored_columns().is_empty() {
         s.push_str(&format!(
@@ -90,13 +110,15 @@ pub fn report(clip: &Clip) -> String {
 
 /// The JSON report of one clip (fields in docs/json.md): the frame rate as its shortest
 /// round-trip text, the duration to the microsecond.
-pub fn report_json(clip: &Clip) -> serde_json::Value {
+pub fn report_json(clip: &Clip, root: Option<&(String, Option<f32>)>) -> serde_json::Value {
     serde_json::json!({
         "file": clip.source,
         "format": clip.format,
         "joints": clip.joint_names(),
         "channels": clip.channels(),
         "translations": clip.translations().iter().map(|t| t.joint.clone()).collect::<Vec<_>>(),
+        "moving_root": root.map(|r| r.0.clone()),
+        "body_height": root.and_then(|r| r.1.map(json::f32)),
         "frames": clip.frame_count(),
         "fps": json::f64(clip.fps()),
         "fps_assumed": clip.fps_assumed(),
@@ -113,12 +135,16 @@ pub fn run(a: &InfoArgs) -> Result<u8, Error> {
     let mut out = stdout.lock();
     let mut code = EXIT_OK;
     for f in &a.files {
-        match a.read.read(f) {
-            Ok(clip) => {
+        match a
+            .read
+            .read(f)
+            .and_then(|c| moving_root(&c, a.root.as_deref()).map(|r| (c, r)))
+        {
+            Ok((clip, root)) => {
                 if a.json {
-                    writeln!(out, "{}", report_json(&clip))?;
+                    writeln!(out, "{}", report_json(&clip, root.as_ref()))?;
                 } else {
-                    write!(out, "{}", report(&clip))?;
+                    write!(out, "{}", report(&clip, root.as_ref()))?;
                 }
             }
             Err(e) => {

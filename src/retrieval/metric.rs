@@ -94,12 +94,13 @@ pub struct RootVelocity {
 impl RootVelocity {
     /// The default, by measurement on the CMU benchmark (docs/measurements.md): scale 300 (a
     /// walk at 1.4 body heights per second becomes 420, the size of the joints' angle
-    /// changes), weight 1, tolerance 40 (10 keeps most frames of the curve as key points and
-    /// costs EMD six times its time for the same ranking), left out for clips that cannot have it.
+    /// changes), weight 1, tolerance 80 (10 keeps most frames of the curve as key points and
+    /// costs EMD several times its time for the same ranking), left out for clips that cannot
+    /// have it.
     pub const DEFAULT: RootVelocity = RootVelocity {
         scale: 300.0,
         weight: 1.0,
-        epsilon: 40.0,
+        epsilon: 80.0,
         optional: true,
     };
 }

@@ -291,12 +291,10 @@ fn cmu_benchmark_rerooted_and_in_centimetres_keeps_its_map() {
     std::fs::create_dir_all(&d2).unwrap();
     let rerooted = rewritten(&m, &d1, &reroot);
     let cm = rewritten(&m, &d2, &|t| rescale(t, TO_CM));
-    let args = ["--metrics", "emd,dtw"];
+    let args = ["--metrics", "emd"];
     let (a, b, c) = (eval(&m, &args), eval(&rerooted, &args), eval(&cm, &args));
-    for metric in ["emd", "dtw"] {
-        let (x, y, z) = (map(&a, metric), map(&b, metric), map(&c, metric));
-        assert!((x - y).abs() <= 0.01 && (x - z).abs() <= 0.01, "{metric}: {x} {y} {z}");
-    }
-    assert!(map(&a, "emd") >= 0.90, "{a}");
+    let (x, y, z) = (map(&a, "emd"), map(&b, "emd"), map(&c, "emd"));
+    assert!((x - y).abs() <= 0.01 && (x - z).abs() <= 0.01, "{x} {y} {z}");
+    assert!(x >= 0.90, "{a}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -82,6 +82,21 @@ pub struct ClassifyArgs {
     #[arg(long, value_name = "F", default_value_t = DEFAULT_LAMBDA_STD)]
     pub lambda_std: f32,
 
+    /// UCR, EMD: choose `--epsilon-std` and `--lambda-std` by leave-one-out on the training set.
+    ///
+    /// The grid is epsilon-std 0.1, 0.2, 0.4 by lambda-std 0.01, 0.03, 0.1, 0.3; the first best
+    /// is kept (ties to the smaller values). Without `--test`, the accuracy reported is the
+    /// best of the grid on the same series: an optimistic estimate.
+    #[arg(long)]
+    pub select: bool,
+
+    /// UCR: z-normalise every series (each channel: minus its mean, over its deviation) first.
+    ///
+    /// The archive's equal-length sets (UWave, Cricket) come z-normalised; its variable-length
+    /// gesture sets (AllGestureWiimote, GestureMidAir, GesturePebble, Pickup, Shake) do not.
+    #[arg(long)]
+    pub znorm: bool,
+
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -99,6 +114,47 @@ pub struct ClassifyArgs {
 pub const DEFAULT_EPSILON_STD: f32 = 0.2;
 /// The default `--lambda-std` (measured on the UCR gesture sets; docs/measurements.md).
 pub const DEFAULT_LAMBDA_STD: f32 = 0.03;
+
+/// `--select`'s grid of `--epsilon-std` values.
+pub const SELECT_EPSILON_STD: [f32; 3] = [0.1, 0.2, 0.4];
+/// `--select`'s grid of `--lambda-std` values.
+pub const SELECT_LAMBDA_STD: [f32; 4] = [0.01, 0.03, 0.1, 0.3];
+
+/// The UCR protocol: every series at the longest length, EMD's epsilon and lambda from the
+/// training values' deviation (module docs), unless `--epsilon` and `--lambda` give them.
+fn ucr_protocol(
+    a: &ClassifyArgs,
+    u: &ucr::UcrSet,
+    longest: usize,
+    epsilon_std: f32,
+    lambda_std: f32,
+) -> Protocol {
+    let sd = u.std() as f32;
+    let sd = if sd > 0.0 { sd } else { 1.0 };
+    Protocol {
+        frames: longest,
+        ..a.protocol
+            .protocol(epsilon_std * sd, lambda_std * sd * longest as f32)
+    }
+}
+
+/// Leave-one-out 1-NN accuracy over prepared `items`.
+fn leave_one_out(
+    space: &crate::retrieval::metric::Space,
+    items: &[crate::retrieval::metric::Prepared],
+    labels: &[String],
+) -> Result<f64, Error> {
+    let mut m = Matcher::new();
+    let mut confusion = Confusion::new(labels.iter());
+    for i in 0..items.len() {
+        let (hits, _) = knn(space, &mut m, items, &items[i], 1, Some(i), true)
+            .map_err(|e| e.context(format!("query {}", i + 1)))?;
+        if let Some(h) = hits.first() {
+            confusion.add(&labels[i], &labels[h.index]);
+        }
+    }
+    Ok(confusion.accuracy())
+}
 
 /// A labelled set read for classification.
 #[derive(Debug)]
@@ -134,7 +190,10 @@ fn read_set(a: &ClassifyArgs, files: &[PathBuf]) -> Result<Set, Error> {
             ucr: None,
         })
     } else {
-        let s = ucr::read_channels(files)?;
+        let mut s = ucr::read_channels(files)?;
+        if a.znorm {
+            s.z_normalise();
+        }
         Ok(Set {
             labels: s.labels.clone(),
             clips: s.clips(),
@@ -157,23 +216,35 @@ pub fn run(a: &ClassifyArgs) -> Result<u8, Error> {
     if train.clips.len() < 2 && test.is_none() {
         return Err(Error::new("leave-one-out needs at least 2 training series"));
     }
-    let protocol = match &train.ucr {
-        Some(u) => {
-            let longest = train
-                .clips
-                .iter()
-                .chain(test.iter().flat_map(|t| &t.clips))
-                .map(Clip::frame_count)
-                .max()
-                .unwrap_or(1);
-            let sd = u.std() as f32;
-            let sd = if sd > 0.0 { sd } else { 1.0 };
-            Protocol {
-                frames: longest,
-                ..a.protocol
-                    .protocol(a.epsilon_std * sd, a.lambda_std * sd * longest as f32)
+    let longest = train
+        .clips
+        .iter()
+        .chain(test.iter().flat_map(|t| &t.clips))
+        .map(Clip::frame_count)
+        .max()
+        .unwrap_or(1);
+    let mut grid = Vec::new();
+    let (epsilon_std, lambda_std) = match &train.ucr {
+        Some(u) if a.select && a.metric == Metric::Emd => {
+            let mut best = (a.epsilon_std, a.lambda_std, -1.0f64);
+            for &e in &SELECT_EPSILON_STD {
+                for &l in &SELECT_LAMBDA_STD {
+                    let p = ucr_protocol(a, u, longest, e, l);
+                    let space = a.protocol.space(a.metric, p, &train.clips[0])?;
+                    let items = prepare_all(&space, &train.clips)?;
+                    let acc = leave_one_out(&space, &items, &train.labels)?;
+                    grid.push((e, l, acc));
+                    if acc > best.2 {
+                        best = (e, l, acc);
+                    }
+                }
             }
+            (best.0, best.1)
         }
+        _ => (a.epsilon_std, a.lambda_std),
+    };
+    let protocol = match &train.ucr {
+        Some(u) => ucr_protocol(a, u, longest, epsilon_std, lambda_std),
         None => a.protocol.paper(),
     };
     let space = a
@@ -233,6 +304,8 @@ pub fn run(a: &ClassifyArgs) -> Result<u8, Error> {
             "epsilon": json::f32(protocol.epsilon),
             "lambda": json::f32(protocol.lambda),
             "band": json::f32(protocol.band),
+            "znorm": a.znorm,
+            "selection": grid.iter().map(|&(e, l, acc)| json!({"epsilon_std": json::f32(e), "lambda_std": json::f32(l), "accuracy": acc})).collect::<Vec<_>>(),
             "accuracy": confusion.accuracy(),
             "classes": confusion.classes,
             "confusion": confusion.counts,
@@ -259,6 +332,13 @@ pub fn run(a: &ClassifyArgs) -> Result<u8, Error> {
                 .sum::<usize>(),
             confusion.total()
         )?;
+        if !grid.is_empty() {
+            writeln!(
+                out,
+                "epsilon-std {epsilon_std}, lambda-std {lambda_std}: the best of {} settings by leave-one-out on the training set",
+                grid.len()
+            )?;
+        }
         writeln!(
             out,
             "{computed} distances computed, {skipped} skipped (lower bound or early abandoning); {:.2} s (+{:.2} s preparing)",

@@ -205,6 +205,27 @@ impl UcrSet {
         self.series.first().map_or(0, Vec::len)
     }
 
+    /// Z-normalise every series, channel by channel: minus its mean, over its standard
+    /// deviation (a constant channel becomes zeros), as the archive's equal-length sets come.
+    pub fn z_normalise(&mut self) {
+        for ch in self.series.iter_mut().flatten() {
+            let n = ch.len() as f64;
+            if n == 0.0 {
+                continue;
+            }
+            let m = ch.iter().map(|&v| f64::from(v)).sum::<f64>() / n;
+            let var = ch.iter().map(|&v| (f64::from(v) - m).powi(2)).sum::<f64>() / n;
+            let sd = var.sqrt();
+            for v in ch.iter_mut() {
+                *v = if sd > 0.0 {
+                    ((f64::from(*v) - m) / sd) as f32
+                } else {
+                    0.0
+                };
+            }
+        }
+    }
+
     /// The values' pooled standard deviation over every series and channel.
     pub fn std(&self) -> f64 {
         let (mut n, mut s, mut s2) = (0f64, 0f64, 0f64);
@@ -258,6 +279,17 @@ impl UcrSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn z_normalise_per_series_and_channel() {
+        let mut s = UcrSet {
+            source: String::new(),
+            labels: vec!["1".into()],
+            series: vec![vec![vec![1.0, 3.0], vec![5.0, 5.0]]],
+        };
+        s.z_normalise();
+        assert_eq!(s.series[0], vec![vec![-1.0, 1.0], vec![0.0, 0.0]]);
+    }
 
     #[test]
     fn labels_normalise() {

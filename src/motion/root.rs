@@ -197,9 +197,11 @@ impl Clip {
 /// Whether a track moves (see [`VARIES`]).
 fn varies(s: &[Sample]) -> bool {
     (0..3).any(|c| {
-        let (lo, hi) = s.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v[c]), hi.max(v[c]))
-        });
+        let (lo, hi) = s
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v[c]), hi.max(v[c]))
+            });
         hi - lo > VARIES * hi.abs().max(lo.abs()).max(1.0)
     })
 }
@@ -364,7 +366,11 @@ mod tests {
         // A static root turned 90 degrees about y turns the hips' path and heading with it.
         c.series[0] = vec![[0.0, 90.0, 0.0]; 4];
         let p = c.root_path(1).unwrap();
-        assert!((p.positions[2][2] + 2.0).abs() < 1e-5, "{:?}", p.positions[2]);
+        assert!(
+            (p.positions[2][2] + 2.0).abs() < 1e-5,
+            "{:?}",
+            p.positions[2]
+        );
         assert!((p.headings[0] - 90f32.to_radians()).abs() < 1e-5);
     }
 

@@ -300,7 +300,10 @@ impl Space {
                         c.fps(),
                     )
                     .map_err(|e| Error::new(e).context(ctx()))?;
-                    let eps = self.protocol.root_velocity.map_or(self.protocol.epsilon, |r| r.epsilon);
+                    let eps = self
+                        .protocol
+                        .root_velocity
+                        .map_or(self.protocol.epsilon, |r| r.epsilon);
                     let vf = MotionFeatures::of(&vc, eps, self.protocol.lambda)
                         .map_err(|e| Error::new(e).context(ctx()))?;
                     f.extend(vf);

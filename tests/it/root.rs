@@ -32,7 +32,9 @@ pub fn reroot_turned(text: &str, yaw: f32) -> String {
         let t = line.trim();
         if !rooted && t.starts_with("ROOT ") {
             out.push_str("ROOT Root\n{\n\tOFFSET 0.00000 0.00000 0.00000\n");
-            out.push_str("\tCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n");
+            out.push_str(
+                "\tCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n",
+            );
             out.push_str(&format!("\tJOINT {}\n", &t[5..]));
             rooted = true;
             continue;
@@ -179,12 +181,22 @@ fn info_names_the_moving_root_under_a_static_root_bone() {
     .unwrap();
     let run = |extra: &[&str]| {
         let out = bin().arg("info").args(extra).arg(&f).output().unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         String::from_utf8(out.stdout).unwrap()
     };
     let text = run(&[]);
-    assert!(text.contains("translation (kept apart): Root Hips"), "{text}");
-    assert!(text.contains("moving root: Hips (body height 15.7"), "{text}");
+    assert!(
+        text.contains("translation (kept apart): Root Hips"),
+        "{text}"
+    );
+    assert!(
+        text.contains("moving root: Hips (body height 15.7"),
+        "{text}"
+    );
     assert!(run(&["--root", "Root"]).contains("moving root: Root"));
     let out = bin()
         .args(["info", "--root", "LeftLeg"])
@@ -232,7 +244,10 @@ fn a_static_root_bone_and_other_units_rank_alike() {
     let (a, b, c) = (eval(&m, &args), eval(&rerooted, &args), eval(&cm, &args));
     for metric in ["emd", "dtw"] {
         let (x, y, z) = (map(&a, metric), map(&b, metric), map(&c, metric));
-        assert!((x - y).abs() < 1e-3 && (x - z).abs() < 1e-3, "{metric}: {x} {y} {z}");
+        assert!(
+            (x - y).abs() < 1e-3 && (x - z).abs() < 1e-3,
+            "{metric}: {x} {y} {z}"
+        );
     }
     // The velocity counts: without it the ranking differs.
     let off = eval(&m, &["--metrics", "emd", "--no-root-velocity"]);
@@ -254,7 +269,11 @@ fn eval_runs_with_the_defaults_on_clips_of_20_to_600_frames() {
     let p = dir.join("m.csv");
     std::fs::write(&p, m).unwrap();
     let out = bin().args(["eval", "--manifest"]).arg(&p).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(
         text.contains("Uniform Scaling's query: 20 frames, the shortest clip's length"),
@@ -294,7 +313,10 @@ fn cmu_benchmark_rerooted_and_in_centimetres_keeps_its_map() {
     let args = ["--metrics", "emd"];
     let (a, b, c) = (eval(&m, &args), eval(&rerooted, &args), eval(&cm, &args));
     let (x, y, z) = (map(&a, "emd"), map(&b, "emd"), map(&c, "emd"));
-    assert!((x - y).abs() <= 0.01 && (x - z).abs() <= 0.01, "{x} {y} {z}");
+    assert!(
+        (x - y).abs() <= 0.01 && (x - z).abs() <= 0.01,
+        "{x} {y} {z}"
+    );
     assert!(x >= 0.90, "{a}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -84,7 +84,7 @@ pub struct ClassifyArgs {
 
     /// UCR, EMD: choose `--epsilon-std` and `--lambda-std` by leave-one-out on the training set.
     ///
-    /// The grid is epsilon-std 0.1, 0.2, 0.4 by lambda-std 0.01, 0.03, 0.1, 0.3; the first best
+    /// The grid is epsilon-std 0.1, 0.2, 0.4 by lambda-std 0.001, 0.003, 0.01, 0.03, 0.1; the first best
     /// is kept (ties to the smaller values). Without `--test`, the accuracy reported is the
     /// best of the grid on the same series: an optimistic estimate.
     #[arg(long)]
@@ -118,7 +118,7 @@ pub const DEFAULT_LAMBDA_STD: f32 = 0.03;
 /// `--select`'s grid of `--epsilon-std` values.
 pub const SELECT_EPSILON_STD: [f32; 3] = [0.1, 0.2, 0.4];
 /// `--select`'s grid of `--lambda-std` values.
-pub const SELECT_LAMBDA_STD: [f32; 4] = [0.01, 0.03, 0.1, 0.3];
+pub const SELECT_LAMBDA_STD: [f32; 5] = [0.001, 0.003, 0.01, 0.03, 0.1];
 
 /// The UCR protocol: every series at the longest length, EMD's epsilon and lambda from the
 /// training values' deviation (module docs), unless `--epsilon` and `--lambda` give them.

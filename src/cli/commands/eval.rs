@@ -21,9 +21,9 @@ use crate::error::Error;
 use crate::io::formats::{Layout, ReadOptions};
 use crate::io::manifest;
 use crate::json;
+use crate::motion::Clip;
 use crate::retrieval::eval::{self, Matrix, PrSummary, RECALL_LEVELS};
 use crate::retrieval::metric::prepare_all;
-use crate::motion::Clip;
 use crate::retrieval::metric::{Metric, Protocol};
 use crate::retrieval::plot;
 

@@ -37,8 +37,13 @@ pub struct InfoArgs {
 ///
 /// # Errors
 /// A `root` the clip does not have or that has no translation channels.
-pub fn moving_root(clip: &Clip, root: Option<&str>) -> Result<Option<(String, Option<f32>)>, Error> {
-    let t = clip.moving_root(root).map_err(|e| Error::new(e).context(clip.source.clone()))?;
+pub fn moving_root(
+    clip: &Clip,
+    root: Option<&str>,
+) -> Result<Option<(String, Option<f32>)>, Error> {
+    let t = clip
+        .moving_root(root)
+        .map_err(|e| Error::new(e).context(clip.source.clone()))?;
     Ok(t.map(|t| (clip.translations()[t].joint.clone(), clip.body_height(t))))
 }
 
@@ -85,7 +90,10 @@ pub fn report(clip: &Clip, root: Option<&(String, Option<f32>)>) -> String {
     if let Some((joint, height)) = root {
         s.push_str(&format!(
             "  moving root: {joint} (body height {})\n",
-            height.map_or("unknown: no skeleton below it".to_string(), |h| json::f32(h).to_string())
+            height.map_or("unknown: no skeleton below it".to_string(), |h| json::f32(
+                h
+            )
+            .to_string())
         ));
     }
     if !clip.ignored_columns().is_empty() {

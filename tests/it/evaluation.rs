@@ -183,3 +183,40 @@ fn classify_leave_one_out_train_test_and_misaligned_channels_on_uwave() {
     assert!(e.contains("not aligned"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--select` keeps the best of its grid by leave-one-out on TRAIN and reports the grid; the
+/// report says whether `--znorm` was on.
+#[test]
+#[ignore = "needs ../shared/data (research-only corpora)"]
+fn classify_select_keeps_the_best_of_its_grid_and_znorm_on_pebble() {
+    let dir = tmp("select");
+    let train = ucr_head(&dir, "GesturePebbleZ1", 40);
+    let out = bin()
+        .args(["classify", "--json", "--select", "--train"])
+        .arg(&train)
+        .output()
+        .unwrap();
+    let v = json(&out);
+    let grid = v["selection"].as_array().unwrap();
+    assert_eq!(grid.len(), 15);
+    let best = grid
+        .iter()
+        .map(|g| g["accuracy"].as_f64().unwrap())
+        .fold(0.0, f64::max);
+    assert_eq!(v["accuracy"].as_f64().unwrap(), best, "{v}");
+    let z = |extra: &[&str]| {
+        let out = bin()
+            .args(["classify", "--json", "--metric", "ed", "--train"])
+            .arg(&train)
+            .args(extra)
+            .output()
+            .unwrap();
+        json(&out)
+    };
+    let (raw, zn) = (z(&[]), z(&["--znorm"]));
+    assert_eq!(
+        (raw["znorm"].as_bool(), zn["znorm"].as_bool()),
+        (Some(false), Some(true))
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

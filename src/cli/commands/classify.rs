@@ -17,7 +17,9 @@
 //! then costs 0.03 deviations in the ground distance (paper eq. 3), as a frame costs one degree
 //! in the paper's setting. Both defaults were chosen by a sweep of leave-one-out accuracy on
 //! UWave X (first 300 series) and GesturePebbleZ1 (docs/measurements.md, "Retrieval, evaluation, classification"). `--epsilon` and `--lambda` set the
-//! values directly.
+//! values directly; `--select` chooses both by leave-one-out on the training set, from a grid
+//! (the archive's variable-length sets do best with a smaller lambda than the default).
+//! `--znorm` z-normalises every series first, as the archive's equal-length sets come.
 
 use std::io::{self, Write};
 use std::path::PathBuf;

@@ -160,7 +160,11 @@ pub fn run(a: &EvalArgs) -> Result<u8, Error> {
     for &metric in &metrics {
         let space = a.protocol.space(metric, protocol.clone(), &segs[0].clip)?;
         if runs.is_empty() {
-            notes.push(root_note(&space.protocol, &segs[0].clip));
+            notes.push(root_note(
+                &space.protocol,
+                &segs[0].clip,
+                !a.protocol.no_root_velocity,
+            ));
         }
         let protocol_used = space.protocol.clone();
         let t0 = Instant::now();
@@ -261,7 +265,7 @@ fn to_json(
             "weighting": a.protocol.weights.as_ref().map_or_else(
                 || format!("{:?}", a.protocol.weighting.unwrap_or(crate::motion::weights::DEFAULT_WEIGHTING)).to_lowercase(),
                 |w| w.display().to_string()),
-            "root_velocity": p.root_velocity.map(|r| json!({"scale": json::f32(r.scale), "weight": json::f32(r.weight)})),
+            "root_velocity": p.root_velocity.map(|r| json!({"scale": json::f32(r.scale), "weight": json::f32(r.weight), "epsilon": json::f32(r.epsilon)})),
             "root": p.root,
         },
         "metrics": metrics,
@@ -269,8 +273,8 @@ fn to_json(
 }
 
 /// What the report says of the root-velocity pseudo-joint: on (scale, weight, the moving root of
-/// the first clip) or off.
-pub fn root_note(p: &Protocol, like: &Clip) -> String {
+/// the first clip) or off, and why when it was not turned off (`asked`).
+pub fn root_note(p: &Protocol, like: &Clip, asked: bool) -> String {
     match p.root_velocity {
         Some(rv) => {
             let root = like
@@ -284,6 +288,7 @@ pub fn root_note(p: &Protocol, like: &Clip) -> String {
                 json::f32(rv.weight)
             )
         }
+        None if asked => "root velocity: off, the clips have no translation track or no skeleton to give a body height".to_string(),
         None => "root velocity: off".to_string(),
     }
 }

@@ -93,7 +93,7 @@ pub struct RootVelocity {
 
 impl RootVelocity {
     /// The default, by measurement on the CMU benchmark (docs/measurements.md): scale 300 (a
-    /// walk at 1.4 body heights per second becomes 420, the size of the joints' angle
+    /// walk at 1.5 body heights per second becomes 450, the size of the joints' angle
     /// changes), weight 1, tolerance 80 (10 keeps most frames of the curve as key points and
     /// costs EMD several times its time for the same ranking), left out for clips that cannot
     /// have it.

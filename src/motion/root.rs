@@ -194,6 +194,76 @@ impl Clip {
     }
 }
 
+/// The joints a position layout's heading is taken from: the left and right hips of Kinect's
+/// skeletons (`--layout kinect20`).
+pub const HIPS: [&str; 2] = ["HipLeft", "HipRight"];
+
+impl Clip {
+    /// For a clip of positions (linear joints), the path of position joint `root` as the moving
+    /// root: its positions, and the heading from the hips ([`HIPS`]): the yaw of the ground
+    /// normal of the left-to-right hip vector, `(-(r_z - l_z), r_x - l_x)`. With the body
+    /// height ([`Clip::position_body_height`]).
+    ///
+    /// # Errors
+    /// [`ClipError::NoJoint`] for a missing root or hip joint, [`ClipError::BadTarget`] for a
+    /// root that is not a position joint.
+    pub fn position_root_path(&self, root: &str) -> Result<RootPath, ClipError> {
+        let linear = |name: &str| -> Result<&[Sample], ClipError> {
+            let j = self
+                .joint_index(name)
+                .ok_or_else(|| ClipError::NoJoint(name.to_string()))?;
+            if self.kinds[j] != JointKind::Linear {
+                return Err(ClipError::BadTarget(format!(
+                    "joint {name:?} is not a position: it cannot be the moving root of a position layout"
+                )));
+            }
+            Ok(&self.series[j])
+        };
+        let (c, l, r) = (linear(root)?, linear(HIPS[0])?, linear(HIPS[1])?);
+        let headings = l
+            .iter()
+            .zip(r)
+            .map(|(l, r)| {
+                let (fx, fz) = (-(r[2] - l[2]), r[0] - l[0]);
+                if (fx == 0.0 && fz == 0.0) || !(fx.is_finite() && fz.is_finite()) {
+                    0.0
+                } else {
+                    fx.atan2(fz)
+                }
+            })
+            .collect();
+        Ok(RootPath {
+            positions: c.to_vec(),
+            headings,
+        })
+    }
+
+    /// For a clip of positions, the body height from the positions: the median over frames of
+    /// joint `root`'s height above the lowest joint (Y up), frames without height left out. `None` for a missing joint or a
+    /// height that is not positive.
+    pub fn position_body_height(&self, root: &str) -> Option<f32> {
+        let j = self.joint_index(root)?;
+        let mut h: Vec<f32> = (0..self.frames)
+            .map(|f| {
+                let low = (0..self.names.len())
+                    .filter(|&k| self.kinds[k] == JointKind::Linear)
+                    .map(|k| self.series[k][f][1])
+                    .fold(f32::INFINITY, f32::min);
+                self.series[j][f][1] - low
+            })
+            // A frame whose joints are all at one height (an untracked frame of zeros) says
+            // nothing of the body's size.
+            .filter(|v| v.is_finite() && *v > 0.0)
+            .collect();
+        if h.is_empty() {
+            return None;
+        }
+        h.sort_by(f32::total_cmp);
+        let m = h[h.len() / 2];
+        (m > 0.0).then_some(m)
+    }
+}
+
 /// Whether a track moves (see [`VARIES`]).
 fn varies(s: &[Sample]) -> bool {
     (0..3).any(|c| {
@@ -372,6 +442,43 @@ mod tests {
             p.positions[2]
         );
         assert!((p.headings[0] - 90f32.to_radians()).abs() < 1e-5);
+    }
+
+    #[test]
+    fn a_position_root_turns_with_the_hips() {
+        // Hips 0.2 apart, walking along -z; then the same turned 90 degrees about +y.
+        let walk = |turn: bool| {
+            let p = |x: f32, y: f32, z: f32| if turn { [z, y, -x] } else { [x, y, z] };
+            let f = 5;
+            Clip::new(
+                vec![
+                    "HipCenter".into(),
+                    "HipLeft".into(),
+                    "HipRight".into(),
+                    "Foot".into(),
+                ],
+                vec![JointKind::Linear; 4],
+                vec![
+                    (0..f).map(|i| p(0.0, 1.0, -0.1 * i as f32)).collect(),
+                    (0..f).map(|i| p(-0.1, 1.0, -0.1 * i as f32)).collect(),
+                    (0..f).map(|i| p(0.1, 1.0, -0.1 * i as f32)).collect(),
+                    (0..f).map(|i| p(0.0, 0.1, -0.1 * i as f32)).collect(),
+                ],
+                10.0,
+            )
+            .unwrap()
+        };
+        let (a, b) = (walk(false), walk(true));
+        assert_eq!(a.position_body_height("HipCenter"), Some(0.9));
+        let (pa, pb) = (
+            a.position_root_path("HipCenter").unwrap(),
+            b.position_root_path("HipCenter").unwrap(),
+        );
+        // Left to right along +x: facing +z.
+        assert!(pa.headings[0].abs() < 1e-5, "{:?}", pa.headings);
+        let d = (pb.headings[0] - pa.headings[0]).rem_euclid(std::f32::consts::TAU);
+        assert!((d - std::f32::consts::FRAC_PI_2).abs() < 1e-5, "{d}");
+        assert!(a.position_root_path("Nose").is_err());
     }
 
     #[test]

@@ -341,7 +341,10 @@ impl Space {
 /// The moving root is joint `root` when given, else the one [`Clip::moving_root`] finds; its
 /// world path and heading come from [`Clip::root_path`]; the body height is
 /// [`Clip::body_height`] (the root's rest height above the skeleton's lowest point), so that one
-/// scale serves files in inches, centimetres and metres alike. Velocity is a central
+/// scale serves files in inches, centimetres and metres alike. A clip of positions without
+/// translation tracks (Kinect) has a moving root only when `root` names its centre joint: the
+/// path is that joint's, the heading from the hips ([`Clip::position_root_path`]), the body
+/// height from the positions ([`Clip::position_body_height`]). Velocity is a central
 /// difference of the world position (one-sided at the ends), rotated by minus the heading: the
 /// same motion facing any direction gives the same samples.
 ///
@@ -349,18 +352,33 @@ impl Space {
 /// A clip without a translation track, a `root` it does not have, or a skeleton that gives no
 /// body height.
 pub fn root_velocity(clip: &Clip, root: Option<&str>, scale: f32) -> Result<Vec<Sample>, Error> {
-    let track = clip
-        .moving_root(root)
-        .map_err(Error::new)?
-        .ok_or_else(|| Error::new("no root translation for the root-velocity pseudo-joint"))?;
-    let height = clip.body_height(track).ok_or_else(|| {
-        Error::new(format!(
-            "no body height for the root-velocity pseudo-joint: the skeleton gives no offsets below \
-             {} (the moving root)",
-            clip.translations()[track].joint
-        ))
-    })?;
-    let path = clip.root_path(track).map_err(Error::new)?;
+    let (height, path) = match root {
+        Some(r) if clip.translations().is_empty() => {
+            let path = clip.position_root_path(r).map_err(Error::new)?;
+            let height = clip.position_body_height(r).ok_or_else(|| {
+                Error::new(format!(
+                    "no body height for the root-velocity pseudo-joint: {r} is not above the other joints"
+                ))
+            })?;
+            (height, path)
+        }
+        _ => {
+            let track = clip.moving_root(root).map_err(Error::new)?.ok_or_else(|| {
+                Error::new(
+                    "no root translation for the root-velocity pseudo-joint (for positions, \
+                     --root names the centre joint, e.g. HipCenter)",
+                )
+            })?;
+            let height = clip.body_height(track).ok_or_else(|| {
+                Error::new(format!(
+                    "no body height for the root-velocity pseudo-joint: the skeleton gives no \
+                     offsets below {} (the moving root)",
+                    clip.translations()[track].joint
+                ))
+            })?;
+            (height, clip.root_path(track).map_err(Error::new)?)
+        }
+    };
     let t = &path.positions;
     let n = t.len();
     let fps = clip.fps() as f32;

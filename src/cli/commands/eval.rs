@@ -277,11 +277,10 @@ fn to_json(
 pub fn root_note(p: &Protocol, like: &Clip, asked: bool) -> String {
     match p.root_velocity {
         Some(rv) => {
-            let root = like
-                .moving_root(p.root.as_deref())
-                .ok()
-                .flatten()
-                .map_or("?", |t| like.translations()[t].joint.as_str());
+            let root = match like.moving_root(p.root.as_deref()) {
+                Ok(Some(t)) => like.translations()[t].joint.as_str(),
+                _ => p.root.as_deref().unwrap_or("?"),
+            };
             format!(
                 "root velocity: on, scale {} body heights/s, weight {}, moving root {root}",
                 json::f32(rv.scale),

@@ -33,7 +33,8 @@ pub struct InfoArgs {
 }
 
 /// The moving root (docs/design.md, "The root"): the joint `root` names, else the one found from
-/// the data, and the body height from the skeleton; `None` without translation tracks.
+/// the data, and the body height from the skeleton (from the positions for a clip of positions,
+/// whose root must be named); `None` without translation tracks.
 ///
 /// # Errors
 /// A `root` the clip does not have or that has no translation channels.
@@ -41,6 +42,12 @@ pub fn moving_root(
     clip: &Clip,
     root: Option<&str>,
 ) -> Result<Option<(String, Option<f32>)>, Error> {
+    if let (Some(r), true) = (root, clip.translations().is_empty()) {
+        // A clip of positions: the named centre joint, its height from the positions.
+        clip.position_root_path(r)
+            .map_err(|e| Error::new(e).context(clip.source.clone()))?;
+        return Ok(Some((r.to_string(), clip.position_body_height(r))));
+    }
     let t = clip
         .moving_root(root)
         .map_err(|e| Error::new(e).context(clip.source.clone()))?;

@@ -23,6 +23,7 @@ use crate::io::formats::{read_path, Layout, ReadOptions};
 use crate::motion::weights::{self, Weighting};
 use crate::motion::Clip;
 use crate::retrieval::metric::{Metric, Protocol, RootVelocity, Space};
+use crate::spotting::pipeline::Source;
 use crate::spotting::setup::{MatchSettings, MatcherSettings};
 use crate::spotting::templates::TEMPLATES;
 use morphmatch_core::pack::Pack;
@@ -261,6 +262,73 @@ impl ReadArgs {
                 .map_err(|e| Error::new(e).context(name.to_string())),
             None => Ok(clip),
         }
+    }
+}
+
+/// Where a stream comes from: a file, standard input or a serial port (`watch`, `templates
+/// record`).
+#[derive(Debug, Clone, Args)]
+pub struct SourceArgs {
+    /// The stream: a file, or `-` for standard input (live, the default).
+    ///
+    /// A file is read as fast as the matcher takes it; standard input is read line by line as
+    /// lines arrive, and a line that does not parse is counted and skipped. Neither loses a
+    /// frame: when the matcher falls behind the reader waits for it (a pipe's writer is then held
+    /// back by the pipe), unless --drop-late.
+    #[arg(long, value_name = "FILE", default_value = "-")]
+    pub input: PathBuf,
+
+    /// Read a serial port instead: lines in the same CSV forms as standard input.
+    ///
+    /// Garbage (partial lines, binary noise, lines over 64 KiB, text before the header) is
+    /// counted as bad lines and skipped to the next line; when the port goes away (an unplugged
+    /// USB adapter) it is reopened with backoff (50 ms doubling to 2 s) and counted as a
+    /// reconnect. A header line repeated after a board reset is skipped.
+    ///
+    /// A port is read as lines arrive even when the matcher falls behind (the oldest queued
+    /// frames are then dropped and counted, as --drop-late does): a port that is not read loses
+    /// bytes mid-line.
+    #[arg(long, value_name = "PATH", conflicts_with_all = ["input", "realtime"])]
+    pub serial: Option<PathBuf>,
+
+    /// The serial port's speed in bits per second.
+    #[arg(long, value_name = "N", default_value_t = 115_200, requires = "serial",
+          value_parser = clap::value_parser!(u32).range(1..))]
+    pub baud: u32,
+
+    /// Replay a file at its own frame rate (its time column, or its stated rate) instead of as
+    /// fast as possible.
+    #[arg(long)]
+    pub realtime: bool,
+}
+
+impl SourceArgs {
+    /// Refuse flags that do not go together (`--realtime` on a live stream), for `command`.
+    ///
+    /// # Errors
+    /// The flags' conflict.
+    pub fn check(&self, command: &str) -> Result<(), Error> {
+        if self.realtime && self.input == Path::new("-") && self.serial.is_none() {
+            return Err(Error::new(format!(
+                "{command}: --realtime replays a file (--input FILE); a live stream is already real time"
+            )));
+        }
+        Ok(())
+    }
+
+    /// Whether the stream is live (standard input or a serial port), not a file.
+    pub fn is_live(&self) -> bool {
+        self.serial.is_some() || self.input == Path::new("-")
+    }
+
+    /// The pipeline's source for these flags, read with `read` (its options and reference
+    /// joint).
+    pub fn source(&self, read: &ReadArgs) -> Source {
+        match &self.serial {
+            Some(port) => Source::serial(port, self.baud, read.options()),
+            None => Source::from_arg(&self.input, read.options()).realtime(self.realtime),
+        }
+        .with_relative_to(read.relative_to.clone())
     }
 }
 

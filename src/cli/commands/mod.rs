@@ -8,6 +8,7 @@ pub mod eval;
 pub mod eval_spot;
 pub mod features;
 pub mod info;
+pub mod record;
 pub mod search;
 pub mod spot;
 pub mod templates;

@@ -1,4 +1,4 @@
-//! `morphmatch templates build | show | segments`: build a template pack from labelled examples
+//! `morphmatch templates build | show | segments | record`: build a template pack from labelled examples
 //! (a manifest, or action points of a truth file), print a pack, and turn per-frame action labels
 //! into a manifest (for mocap6). The building itself is [`crate::spotting::build`].
 
@@ -41,6 +41,8 @@ pub enum TemplatesCommand {
     Show(ShowArgs),
     /// Turn per-frame action labels (`seq_id,tstep_id,action_name`) into a manifest.
     Segments(SegmentsArgs),
+    /// Record a person's examples from a stream, cut them automatically and build a pack.
+    Record(Box<crate::cli::commands::record::RecordArgs>),
 }
 
 /// Arguments of `templates build`.
@@ -223,6 +225,7 @@ pub fn run(c: &TemplatesCommand) -> Result<u8, Error> {
         TemplatesCommand::Build(a) => run_build(a),
         TemplatesCommand::Show(a) => run_show(a),
         TemplatesCommand::Segments(a) => run_segments(a),
+        TemplatesCommand::Record(a) => crate::cli::commands::record::run(a),
     }
 }
 
@@ -393,11 +396,24 @@ pub struct BuiltPack {
 /// # Errors
 /// Reading, building, or a matcher error.
 pub fn build_pack(a: &BuildArgs) -> Result<BuiltPack, Error> {
+    build_from(a, examples(a)?)
+}
+
+/// Build the pack of `a`'s settings from `sources` (examples cut elsewhere, e.g. by `templates
+/// record`): with recordings (and without --no-calibrate), each template's thresholds are set
+/// against them ([`decide`]).
+///
+/// # Errors
+/// Building, or a matcher error.
+pub fn build_from(a: &BuildArgs, sources: Sources) -> Result<BuiltPack, Error> {
     let Sources {
         examples: ex,
         recordings,
         truth,
-    } = examples(a)?;
+    } = sources;
+    if ex.is_empty() {
+        return Err(Error::new("no examples to build templates from"));
+    }
     let first = &ex[0].clip;
     let all_linear = first.kinds().iter().all(|&k| k == JointKind::Linear);
     let epsilon = a.epsilon.unwrap_or(if all_linear {
@@ -427,7 +443,7 @@ pub fn build_pack(a: &BuildArgs) -> Result<BuiltPack, Error> {
     };
     let mut built = build(&ex, &settings)?;
     let mut decisions = None;
-    if a.truth.is_some() && !a.no_calibrate {
+    if !recordings.is_empty() && !a.no_calibrate {
         let stretches = conformed(&built, recordings)?;
         let origins: Vec<Origin> = built
             .templates
@@ -448,7 +464,11 @@ pub fn build_pack(a: &BuildArgs) -> Result<BuiltPack, Error> {
     })
 }
 
-fn run_build(a: &BuildArgs) -> Result<u8, Error> {
+/// Run `templates build`: build, write the pack, print the report (the separation table).
+///
+/// # Errors
+/// Reading, building or writing.
+pub fn run_build(a: &BuildArgs) -> Result<u8, Error> {
     let BuiltPack {
         built,
         settings,

@@ -12,16 +12,16 @@
 //! the end of the run, so a long watch keeps only the processes still running.
 
 use std::io::{self, Write};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 
 use clap::Args;
 
-use crate::cli::args::{MatchArgs, ReadArgs};
+use crate::cli::args::{MatchArgs, ReadArgs, SourceArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
 use crate::json;
-use crate::spotting::pipeline::{Overflow, Source, WatchConfig, WatchError, WatchEvent, Watcher};
+use crate::spotting::pipeline::{Overflow, WatchConfig, WatchError, WatchEvent, Watcher};
 use crate::spotting::setup::{parse_pack, read_pack_bytes};
 
 /// Arguments of `watch`.
@@ -31,37 +31,9 @@ pub struct WatchArgs {
     #[arg(long, value_name = "PACK")]
     pub templates: PathBuf,
 
-    /// The stream: a file, or `-` for standard input (live, the default).
-    ///
-    /// A file is read as fast as the matcher takes it; standard input is read line by line as
-    /// lines arrive, and a line that does not parse is counted and skipped. Neither loses a
-    /// frame: when the matcher falls behind the reader waits for it (a pipe's writer is then held
-    /// back by the pipe), unless --drop-late.
-    #[arg(long, value_name = "FILE", default_value = "-")]
-    pub input: PathBuf,
-
-    /// Read a serial port instead: lines in the same CSV forms as standard input.
-    ///
-    /// Garbage (partial lines, binary noise, lines over 64 KiB, text before the header) is
-    /// counted as bad lines and skipped to the next line; when the port goes away (an unplugged
-    /// USB adapter) it is reopened with backoff (50 ms doubling to 2 s) and counted as a
-    /// reconnect. A header line repeated after a board reset is skipped.
-    ///
-    /// A port is read as lines arrive even when the matcher falls behind (the oldest queued
-    /// frames are then dropped and counted, as --drop-late does): a port that is not read loses
-    /// bytes mid-line.
-    #[arg(long, value_name = "PATH", conflicts_with_all = ["input", "realtime"])]
-    pub serial: Option<PathBuf>,
-
-    /// The serial port's speed in bits per second.
-    #[arg(long, value_name = "N", default_value_t = 115_200, requires = "serial",
-          value_parser = clap::value_parser!(u32).range(1..))]
-    pub baud: u32,
-
-    /// Replay a file at its own frame rate (its time column, or its stated rate) instead of as
-    /// fast as possible.
-    #[arg(long)]
-    pub realtime: bool,
+    /// Where the stream comes from.
+    #[command(flatten)]
+    pub source: SourceArgs,
 
     /// When the matcher falls behind, drop the oldest queued frames (counted in the summary)
     /// instead of waiting for it.
@@ -141,11 +113,7 @@ pub fn run(a: &WatchArgs) -> Result<u8, Error> {
             "watch: --start and --end are not supported on a stream yet",
         ));
     }
-    if a.realtime && a.input == Path::new("-") {
-        return Err(Error::new(
-            "watch: --realtime replays a file (--input FILE); a live stream is already real time",
-        ));
-    }
+    a.source.check("watch")?;
     let probe = Watcher::new(bytes.clone(), WatchConfig::default())
         .map_err(|e| e.context(a.templates.display().to_string()))?;
     let fps = probe.fps();
@@ -160,11 +128,7 @@ pub fn run(a: &WatchArgs) -> Result<u8, Error> {
         ..WatchConfig::default()
     };
     let watcher = Watcher::new(bytes, cfg)?;
-    let source = match &a.serial {
-        Some(port) => Source::serial(port, a.baud, read.options()),
-        None => Source::from_arg(&a.input, read.options()).realtime(a.realtime),
-    }
-    .with_relative_to(read.relative_to.clone());
+    let source = a.source.source(read);
     let name = source.name();
     let mut children: Vec<Child> = Vec::new();
     let out = io::stdout();

@@ -1,0 +1,511 @@
+//! Cutting a person's repetitions out of a stream with no hand-made times (`templates record`):
+//! a repetition is a burst of motion between rests.
+//!
+//! # The motion measure
+//!
+//! Per frame, the body's speed: the sum over joints of each joint's displacement from the
+//! previous frame, times the frame rate (positions: Euclidean, in the data's units a second;
+//! angles: each channel's difference wrapped to (-180, 180] degrees, then Euclidean). It is
+//! smoothed by a trailing mean over [`SegmentConfig::smooth_s`]; the times of a cut are moved
+//! back by half that window, the mean's delay.
+//!
+//! # The rest level
+//!
+//! The first [`SegmentConfig::still_s`] seconds of the stream are a still moment (the person is
+//! asked to stand still): their smoothed speeds give the rest level, `mean + max(k sd, (r - 1)
+//! mean)` with `k` = [`SegmentConfig::rest_sds`] and `r` = [`SegmentConfig::rest_ratio`], so that
+//! sensor noise (a Kinect's jitter) and a living body's sway do not count as motion.
+//!
+//! # Bursts
+//!
+//! A burst starts when the smoothed speed rises above the rest level and ends at the last frame
+//! above it once the speed has stayed at or under it for [`SegmentConfig::gap_s`] (a stroke's
+//! turnaround, shorter, does not end it). A burst shorter than [`SegmentConfig::min_s`] is
+//! dropped (a twitch). A burst that reaches [`SegmentConfig::max_s`] without a rest (repetitions
+//! performed back to back) is cut at its slowest moment, the least smoothed speed at least
+//! `min_s` from either end, and the rest goes on as the next burst.
+//!
+//! # Contract
+//!
+//! Pure: no I/O, no clock; frames are pushed one at a time with their joints' kinds
+//! ([`Segmenter::push`]) and a cut comes back when it is decided. Non-finite samples count as no
+//! motion. Memory: the current burst's smoothed speeds (at most `max_s` of them) and the
+//! smoothing window.
+
+use std::collections::VecDeque;
+
+use morphmatch_core::motion::{JointKind, Sample};
+
+use crate::error::Error;
+use crate::motion::Clip;
+
+/// How repetitions are cut.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SegmentConfig {
+    /// Seconds at the start that are still: the rest level is learned over them.
+    pub still_s: f64,
+    /// Seconds of the trailing mean that smooths the speed.
+    pub smooth_s: f64,
+    /// Standard deviations of the still moment's speed above its mean that are still rest.
+    pub rest_sds: f64,
+    /// The rest level is at least this many times the still moment's mean speed.
+    pub rest_ratio: f64,
+    /// Seconds under the rest level that end a burst.
+    pub gap_s: f64,
+    /// Shortest repetition (seconds); shorter bursts are dropped.
+    pub min_s: f64,
+    /// Longest repetition (seconds); longer bursts are cut at their slowest moment.
+    pub max_s: f64,
+}
+
+impl Default for SegmentConfig {
+    /// A second still, a fifth of a second of smoothing and of gap, rest level 4 sd or 2x the
+    /// still mean, repetitions from 0.4 to 4 s (a hand gesture's stroke and return; MSRC-12's
+    /// gestures take 1 to 3 s).
+    fn default() -> Self {
+        SegmentConfig {
+            still_s: 1.0,
+            smooth_s: 0.2,
+            rest_sds: 4.0,
+            rest_ratio: 2.0,
+            gap_s: 0.2,
+            min_s: 0.4,
+            max_s: 4.0,
+        }
+    }
+}
+
+impl SegmentConfig {
+    /// Check the values: all finite, `still_s`, `smooth_s` and `max_s` positive, the rest
+    /// non-negative, `min_s < max_s / 2` (so that an over-long burst can be cut).
+    ///
+    /// # Errors
+    /// The first value out of range, by name.
+    pub fn validate(&self) -> Result<(), Error> {
+        let all = [
+            ("still", self.still_s, true),
+            ("smoothing", self.smooth_s, true),
+            ("rest sds", self.rest_sds, false),
+            ("rest ratio", self.rest_ratio, false),
+            ("gap", self.gap_s, false),
+            ("min duration", self.min_s, false),
+            ("max duration", self.max_s, true),
+        ];
+        for (name, v, positive) in all {
+            if !v.is_finite() || v < 0.0 || (positive && v == 0.0) {
+                return Err(Error::new(format!(
+                    "segmenter: {name} {v} must be a finite {}number",
+                    if positive {
+                        "positive "
+                    } else {
+                        "non-negative "
+                    }
+                )));
+            }
+        }
+        if self.min_s * 2.0 >= self.max_s {
+            return Err(Error::new(format!(
+                "segmenter: the min duration {} s must be under half the max duration {} s",
+                self.min_s, self.max_s
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// A repetition: frames `[start, end)` of the stream (pushed frames, counted from 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Cut {
+    /// First frame.
+    pub start: usize,
+    /// One past the last frame.
+    pub end: usize,
+}
+
+/// The still moment's speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rest {
+    /// Mean smoothed speed.
+    pub mean: f64,
+    /// Its population standard deviation.
+    pub sd: f64,
+    /// The level above which the body moves.
+    pub level: f64,
+}
+
+#[derive(Debug, Clone)]
+enum State {
+    /// Learning the rest level: the smoothed speeds so far.
+    Learning(Vec<f64>),
+    /// At rest.
+    Resting,
+    /// In a burst since frame `start`: the smoothed speeds from `start` on, and how many
+    /// frames at the end are at or under the level.
+    Moving {
+        start: usize,
+        speeds: Vec<f64>,
+        below: usize,
+    },
+}
+
+/// The online segmenter (see the module's doc).
+#[derive(Debug, Clone)]
+pub struct Segmenter {
+    cfg: SegmentConfig,
+    fps: f64,
+    prev: Option<Vec<Sample>>,
+    window: VecDeque<f64>,
+    /// Frames pushed.
+    index: usize,
+    state: State,
+    rest: Option<Rest>,
+    /// Frames before this one start no burst ([`Segmenter::resume_at`]).
+    quiet_until: usize,
+}
+
+/// Frames in `s` seconds at `fps`, at least 1.
+fn frames(s: f64, fps: f64) -> usize {
+    ((s * fps).round() as usize).max(1)
+}
+
+/// The speed between two frames (see the module's doc), in units a frame.
+pub fn displacement(prev: &[Sample], cur: &[Sample], kinds: &[JointKind]) -> f64 {
+    let mut total = 0.0f64;
+    for ((p, c), k) in prev.iter().zip(cur).zip(kinds) {
+        let mut sq = 0.0f64;
+        for ch in 0..3 {
+            let mut d = c[ch] as f64 - p[ch] as f64;
+            if *k == JointKind::Angle {
+                d = (d + 180.0).rem_euclid(360.0) - 180.0;
+            }
+            sq += d * d;
+        }
+        if sq.is_finite() {
+            total += sq.sqrt();
+        }
+    }
+    total
+}
+
+impl Segmenter {
+    /// A segmenter for a stream at `fps` frames a second.
+    ///
+    /// # Errors
+    /// A bad configuration ([`SegmentConfig::validate`]) or frame rate.
+    pub fn new(cfg: SegmentConfig, fps: f64) -> Result<Self, Error> {
+        cfg.validate()?;
+        if !(fps.is_finite() && fps > 0.0) {
+            return Err(Error::new(format!(
+                "segmenter: frame rate {fps} is not positive"
+            )));
+        }
+        Ok(Segmenter {
+            cfg,
+            fps,
+            prev: None,
+            window: VecDeque::new(),
+            index: 0,
+            state: State::Learning(Vec::new()),
+            rest: None,
+            quiet_until: 0,
+        })
+    }
+
+    /// The rest level, once learned.
+    pub fn rest(&self) -> Option<Rest> {
+        self.rest
+    }
+
+    /// Frames pushed so far.
+    pub fn frames(&self) -> usize {
+        self.index
+    }
+
+    /// Whether a burst is under way.
+    pub fn moving(&self) -> bool {
+        matches!(self.state, State::Moving { .. })
+    }
+
+    /// The smoothing's delay in frames (a cut's times are moved back by it).
+    fn lag(&self) -> usize {
+        frames(self.cfg.smooth_s, self.fps) / 2
+    }
+
+    /// Drop the burst under way, if any, and start none before frame `frame` (a countdown:
+    /// the person gets ready).
+    pub fn resume_at(&mut self, frame: usize) {
+        if matches!(self.state, State::Moving { .. }) {
+            self.state = State::Resting;
+        }
+        self.quiet_until = frame;
+    }
+
+    /// Push the next frame (one sample per joint, `kinds` alike); a repetition when one ends.
+    pub fn push(&mut self, joints: &[Sample], kinds: &[JointKind]) -> Option<Cut> {
+        let speed = match &self.prev {
+            Some(p) => displacement(p, joints, kinds) * self.fps,
+            None => 0.0,
+        };
+        match &mut self.prev {
+            Some(p) if p.len() == joints.len() => p.copy_from_slice(joints),
+            p => *p = Some(joints.to_vec()),
+        }
+        let w = frames(self.cfg.smooth_s, self.fps);
+        self.window.push_back(speed);
+        if self.window.len() > w {
+            self.window.pop_front();
+        }
+        // Summed again each frame (a few values): a running sum would leave rounding residue
+        // above an exactly still rest.
+        let smooth = self.window.iter().sum::<f64>() / self.window.len() as f64;
+        let i = self.index;
+        self.index += 1;
+        self.step(i, smooth)
+    }
+
+    fn step(&mut self, i: usize, smooth: f64) -> Option<Cut> {
+        let still = frames(self.cfg.still_s, self.fps);
+        match &mut self.state {
+            State::Learning(v) => {
+                // The first frame has no speed; the window fills over the first frames.
+                if i > 0 {
+                    v.push(smooth);
+                }
+                if i + 1 >= still {
+                    let n = v.len().max(1) as f64;
+                    let mean = v.iter().sum::<f64>() / n;
+                    let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
+                    let level = mean
+                        + (self.cfg.rest_sds * sd).max((self.cfg.rest_ratio - 1.0).max(0.0) * mean);
+                    self.rest = Some(Rest { mean, sd, level });
+                    self.state = State::Resting;
+                }
+                None
+            }
+            State::Resting => {
+                let level = self.rest.map_or(0.0, |r| r.level);
+                if smooth > level && i >= self.quiet_until {
+                    self.state = State::Moving {
+                        start: i,
+                        speeds: vec![smooth],
+                        below: 0,
+                    };
+                }
+                None
+            }
+            State::Moving {
+                start,
+                speeds,
+                below,
+            } => {
+                let level = self.rest.map_or(0.0, |r| r.level);
+                speeds.push(smooth);
+                if smooth > level {
+                    *below = 0;
+                } else {
+                    *below += 1;
+                }
+                let (min, max, gap) = (
+                    frames(self.cfg.min_s, self.fps),
+                    frames(self.cfg.max_s, self.fps),
+                    frames(self.cfg.gap_s, self.fps),
+                );
+                if *below >= gap {
+                    // Ended at the last frame above the level.
+                    let len = speeds.len() - *below;
+                    let (a, b) = (*start, *start + len);
+                    self.state = State::Resting;
+                    let cut = self.shifted(a, b);
+                    return (len >= min).then_some(cut);
+                }
+                if speeds.len() >= max {
+                    // Back-to-back repetitions: cut at the slowest moment.
+                    let lo = min;
+                    let hi = speeds.len() - min;
+                    let split = (lo..hi)
+                        .min_by(|&a, &b| speeds[a].total_cmp(&speeds[b]))
+                        .unwrap_or(speeds.len() / 2);
+                    let (a, b) = (*start, *start + split);
+                    *start += split;
+                    speeds.drain(..split);
+                    return Some(self.shifted(a, b));
+                }
+                None
+            }
+        }
+    }
+
+    /// The end of the stream: the burst under way, if it is long enough.
+    pub fn finish(&mut self) -> Option<Cut> {
+        let State::Moving {
+            start,
+            speeds,
+            below,
+        } = std::mem::replace(&mut self.state, State::Resting)
+        else {
+            return None;
+        };
+        let len = speeds.len() - below;
+        (len >= frames(self.cfg.min_s, self.fps)).then(|| self.shifted(start, start + len))
+    }
+
+    /// A burst of smoothed frames `[a, b)` as frames of the stream: back by the smoothing's delay,
+    /// not before the quiet frames.
+    fn shifted(&self, a: usize, b: usize) -> Cut {
+        let lag = self.lag();
+        let start = a.saturating_sub(lag).max(self.quiet_until.min(a));
+        Cut {
+            start,
+            end: b.saturating_sub(lag).max(start + 1),
+        }
+    }
+}
+
+/// Every repetition of `clip` (frames from its first), and the rest level learned from it.
+///
+/// # Errors
+/// A bad configuration, or a clip shorter than the still moment.
+pub fn segment_clip(clip: &Clip, cfg: SegmentConfig) -> Result<(Vec<Cut>, Rest), Error> {
+    let mut s = Segmenter::new(cfg, clip.fps())?;
+    let mut cuts = Vec::new();
+    let mut frame: Vec<Sample> = vec![[0.0; 3]; clip.joint_count()];
+    for i in 0..clip.frame_count() {
+        for (j, f) in frame.iter_mut().enumerate() {
+            *f = clip.series(j)[i];
+        }
+        cuts.extend(s.push(&frame, clip.kinds()));
+    }
+    cuts.extend(s.finish());
+    let rest = s.rest().ok_or_else(|| {
+        Error::new(format!(
+            "{:.2} s of motion: the segmenter learns the rest level over the first {} s",
+            clip.duration(),
+            cfg.still_s
+        ))
+    })?;
+    Ok((cuts, rest))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One linear joint at `fps`: still, then strokes out and back of `stroke` seconds with
+    /// `rest` seconds still between them.
+    fn strokes(fps: f64, still: f64, stroke: f64, rest: f64, n: usize) -> Vec<Sample> {
+        let mut v = Vec::new();
+        let hold = |v: &mut Vec<Sample>, s: f64| {
+            for _ in 0..(s * fps).round() as usize {
+                v.push([0.0, 0.0, 0.0]);
+            }
+        };
+        hold(&mut v, still);
+        for _ in 0..n {
+            let m = (stroke * fps).round() as usize;
+            for i in 0..m {
+                // A circle of radius 0.3 whose speed rises from rest and falls back to it.
+                let u = i as f64 / m as f64;
+                let tau = std::f64::consts::TAU;
+                let a = tau * u - (tau * u).sin();
+                v.push([(0.3 * a.sin()) as f32, (0.3 * (1.0 - a.cos())) as f32, 0.0]);
+            }
+            hold(&mut v, rest);
+        }
+        v
+    }
+
+    fn run(frames: &[Sample], fps: f64, cfg: SegmentConfig) -> Vec<Cut> {
+        let mut s = Segmenter::new(cfg, fps).unwrap();
+        let mut out: Vec<Cut> = frames
+            .iter()
+            .filter_map(|f| s.push(std::slice::from_ref(f), &[JointKind::Linear]))
+            .collect();
+        out.extend(s.finish());
+        out
+    }
+
+    #[test]
+    fn bursts_between_rests() {
+        let fps = 30.0;
+        let f = strokes(fps, 1.0, 1.0, 1.0, 3);
+        let cuts = run(&f, fps, SegmentConfig::default());
+        assert_eq!(cuts.len(), 3, "{cuts:?}");
+        for (k, c) in cuts.iter().enumerate() {
+            let start = 30 + k * 60;
+            assert!(c.start.abs_diff(start) <= 3, "{k}: {c:?}");
+            assert!(c.end.abs_diff(start + 30) <= 3, "{k}: {c:?}");
+        }
+    }
+
+    #[test]
+    fn a_twitch_is_dropped_and_a_long_burst_is_cut() {
+        let fps = 30.0;
+        let f = strokes(fps, 1.0, 0.2, 1.0, 1);
+        assert!(run(&f, fps, SegmentConfig::default()).is_empty());
+        // Three strokes back to back, 1.5 s each: no rest ends them, max 2 s cuts them.
+        let mut f = strokes(fps, 1.0, 1.5, 0.0, 3);
+        f.extend(std::iter::repeat([0.0; 3]).take(30));
+        let cfg = SegmentConfig {
+            max_s: 2.0,
+            ..SegmentConfig::default()
+        };
+        let cuts = run(&f, fps, cfg);
+        assert_eq!(cuts.len(), 3, "{cuts:?}");
+        // The slowest moments are the strokes' ends, where each circle's speed falls to 0.
+        assert!(cuts[0].end.abs_diff(30 + 45) <= 3, "{cuts:?}");
+        assert!(cuts[1].end.abs_diff(30 + 90) <= 3, "{cuts:?}");
+    }
+
+    #[test]
+    fn noise_at_rest_is_rest() {
+        let fps = 30.0;
+        let mut f = strokes(fps, 1.0, 1.0, 1.0, 2);
+        // A jitter of 5 mm on every frame, as a Kinect's.
+        for (i, s) in f.iter_mut().enumerate() {
+            s[1] += if i % 2 == 0 { 0.005 } else { -0.005 };
+        }
+        assert_eq!(run(&f, fps, SegmentConfig::default()).len(), 2);
+    }
+
+    #[test]
+    fn a_countdown_starts_nothing() {
+        let fps = 30.0;
+        let f = strokes(fps, 1.0, 1.0, 1.0, 2);
+        let mut s = Segmenter::new(SegmentConfig::default(), fps).unwrap();
+        let mut cuts = Vec::new();
+        for (i, x) in f.iter().enumerate() {
+            if i == 40 {
+                // In the middle of the first stroke.
+                s.resume_at(75);
+            }
+            cuts.extend(s.push(std::slice::from_ref(x), &[JointKind::Linear]));
+        }
+        assert_eq!(cuts.len(), 1, "{cuts:?}");
+        assert!(cuts[0].start >= 90 - 3);
+    }
+
+    #[test]
+    fn angles_wrap_and_nan_is_still() {
+        let k = [JointKind::Angle];
+        assert!((displacement(&[[179.0, 0.0, 0.0]], &[[-179.0, 0.0, 0.0]], &k) - 2.0).abs() < 1e-9);
+        assert_eq!(
+            displacement(&[[f32::NAN, 0.0, 0.0]], &[[1.0, 0.0, 0.0]], &k),
+            0.0
+        );
+    }
+
+    #[test]
+    fn bad_settings_are_errors() {
+        let bad = SegmentConfig {
+            min_s: 3.0,
+            ..SegmentConfig::default()
+        };
+        assert!(bad.validate().is_err());
+        let nan = SegmentConfig {
+            gap_s: f64::NAN,
+            ..SegmentConfig::default()
+        };
+        assert!(Segmenter::new(nan, 30.0).is_err());
+        assert!(Segmenter::new(SegmentConfig::default(), 0.0).is_err());
+    }
+}

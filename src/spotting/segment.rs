@@ -46,9 +46,10 @@ pub struct SegmentConfig {
     pub still_s: f64,
     /// Seconds of the trailing mean that smooths the speed.
     pub smooth_s: f64,
-    /// Standard deviations of the still moment's speed above its mean that are still rest.
+    /// Spreads (robust standard deviations) of the still moment's speed above its median that
+    /// are still rest.
     pub rest_sds: f64,
-    /// The rest level is at least this many times the still moment's mean speed.
+    /// The rest level is at least this many times the still moment's median speed.
     pub rest_ratio: f64,
     /// Seconds under the rest level that end a burst.
     pub gap_s: f64,
@@ -59,8 +60,8 @@ pub struct SegmentConfig {
 }
 
 impl Default for SegmentConfig {
-    /// A second still, a fifth of a second of smoothing and of gap, rest level 4 sd or 2x the
-    /// still mean, repetitions from 0.4 to 4 s (a hand gesture's stroke and return; MSRC-12's
+    /// A second still, a fifth of a second of smoothing, 0.3 s of gap, rest level 4 spreads or 2x
+    /// the still median, repetitions from 0.4 to 4 s (a hand gesture's stroke and return; MSRC-12's
     /// gestures take 1 to 3 s).
     fn default() -> Self {
         SegmentConfig {
@@ -68,7 +69,7 @@ impl Default for SegmentConfig {
             smooth_s: 0.2,
             rest_sds: 4.0,
             rest_ratio: 2.0,
-            gap_s: 0.2,
+            gap_s: 0.3,
             min_s: 0.4,
             max_s: 4.0,
         }
@@ -125,12 +126,41 @@ pub struct Cut {
 /// The still moment's speed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rest {
-    /// Mean smoothed speed.
-    pub mean: f64,
-    /// Its population standard deviation.
-    pub sd: f64,
+    /// Median smoothed speed.
+    pub median: f64,
+    /// Its spread: the median absolute deviation, times 1.4826 (a standard deviation for
+    /// normal noise).
+    pub spread: f64,
     /// The level above which the body moves.
     pub level: f64,
+}
+
+impl Rest {
+    /// The rest of the smoothed speeds `v` (see the module's doc); 0 for none.
+    pub fn of(v: &[f64], cfg: &SegmentConfig) -> Rest {
+        let median = |v: &mut Vec<f64>| -> f64 {
+            if v.is_empty() {
+                return 0.0;
+            }
+            v.sort_by(f64::total_cmp);
+            let n = v.len();
+            if n % 2 == 1 {
+                v[n / 2]
+            } else {
+                0.5 * (v[n / 2 - 1] + v[n / 2])
+            }
+        };
+        let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+        let m = median(&mut s);
+        let mut dev: Vec<f64> = s.iter().map(|x| (x - m).abs()).collect();
+        let spread = 1.4826 * median(&mut dev);
+        let level = m + (cfg.rest_sds * spread).max((cfg.rest_ratio - 1.0).max(0.0) * m);
+        Rest {
+            median: m,
+            spread,
+            level,
+        }
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -242,6 +272,14 @@ impl Segmenter {
 
     /// Push the next frame (one sample per joint, `kinds` alike); a repetition when one ends.
     pub fn push(&mut self, joints: &[Sample], kinds: &[JointKind]) -> Option<Cut> {
+        if joints.iter().all(|s| s.iter().all(|&x| x == 0.0)) {
+            // No reading (a Kinect that has not found the skeleton sends zeros): not motion, not
+            // rest; the speed starts again from the next reading.
+            self.prev = None;
+            self.index += 1;
+            return None;
+        }
+        let has_speed = self.prev.is_some();
         let speed = match &self.prev {
             Some(p) => displacement(p, joints, kinds) * self.fps,
             None => 0.0,
@@ -260,24 +298,19 @@ impl Segmenter {
         let smooth = self.window.iter().sum::<f64>() / self.window.len() as f64;
         let i = self.index;
         self.index += 1;
-        self.step(i, smooth)
+        self.step(i, smooth, has_speed)
     }
 
-    fn step(&mut self, i: usize, smooth: f64) -> Option<Cut> {
+    fn step(&mut self, i: usize, smooth: f64, has_speed: bool) -> Option<Cut> {
         let still = frames(self.cfg.still_s, self.fps);
         match &mut self.state {
             State::Learning(v) => {
-                // The first frame has no speed; the window fills over the first frames.
-                if i > 0 {
+                // The still moment counts from the first reading; its first frame has no speed.
+                if has_speed {
                     v.push(smooth);
                 }
-                if i + 1 >= still {
-                    let n = v.len().max(1) as f64;
-                    let mean = v.iter().sum::<f64>() / n;
-                    let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
-                    let level = mean
-                        + (self.cfg.rest_sds * sd).max((self.cfg.rest_ratio - 1.0).max(0.0) * mean);
-                    self.rest = Some(Rest { mean, sd, level });
+                if v.len() + 1 >= still {
+                    self.rest = Some(Rest::of(v, &self.cfg));
                     self.state = State::Resting;
                 }
                 None

@@ -10,6 +10,7 @@ mod fixtures;
 mod formats;
 mod fuzz_corpus;
 mod plot;
+mod record;
 mod retrieval;
 mod spot_eval;
 mod spotting;

@@ -21,7 +21,8 @@ use morphmatch_core::matcher::Templates;
 use regex::Regex;
 
 use crate::cli::args::{matcher_config, MatchArgs, ReadArgs};
-use crate::cli::commands::templates::{build_pack, BuildArgs};
+use crate::cli::commands::record::{auto_sources, CutCheck, END_SLACK};
+use crate::cli::commands::templates::{build_from, build_pack, BuildArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
 use crate::json;
@@ -29,6 +30,7 @@ use crate::spotting::calibrate::{spot_all, sweep, Recording, Sweep};
 use crate::spotting::decide::cut_after;
 use crate::spotting::plot::decision_plot;
 use crate::spotting::score::{quantile, read_truth, score, Detection, SpotScore, TruthPoint};
+use crate::spotting::segment::SegmentConfig;
 use crate::spotting::setup::{conform, pack_joint_names, parse_pack, read_pack_bytes};
 use crate::spotting::templates::{new_matcher, stream_error, SpotEvent, WithThresholds};
 use crate::spotting::trace::trace;
@@ -65,6 +67,12 @@ pub struct EvalSpotArgs {
     /// (default: its default).
     #[arg(long, value_name = "N", requires = "protocol", value_parser = clap::value_parser!(u32).range(0..=64))]
     pub per_label: Option<u32>,
+
+    /// How the examples of `--protocol user` are cut: `truth` (around the first K action points)
+    /// or `auto` (the first K repetitions `templates record`'s segmenter finds in the same
+    /// stretch, each recording's truth label; docs/measurements.md, "Recording examples").
+    #[arg(long, value_name = "HOW", value_enum, default_value_t = CutMode::Truth)]
+    pub cut: CutMode,
 
     /// Score each recording only after its first K action points (the examples of `templates
     /// build --first K`): from halfway between the K-th and the (K+1)-th point; events and
@@ -130,6 +138,15 @@ pub struct EvalSpotArgs {
     /// another joint or `none`, as `templates build`).
     #[command(flatten)]
     pub read: ReadArgs,
+}
+
+/// How `--protocol user` cuts its examples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CutMode {
+    /// Around the truth action points.
+    Truth,
+    /// By the segmenter of `templates record`.
+    Auto,
 }
 
 /// How `--protocol` builds and scores packs.
@@ -579,6 +596,10 @@ fn run_protocol(a: &EvalSpotArgs, p: Protocol) -> Result<u8, Error> {
     if p == Protocol::User && a.first.is_none() {
         return Err(Error::new("--protocol user needs --first K"));
     }
+    if a.cut == CutMode::Auto && p != Protocol::User {
+        return Err(Error::new("--cut auto is for --protocol user"));
+    }
+    let mut check = CutCheck::default();
     let truth = read_truth(&a.truth)?;
     let read = a.read.with_kinect_default();
     let folds = folds(a, p, whole.as_ref())?;
@@ -594,7 +615,21 @@ fn run_protocol(a: &EvalSpotArgs, p: Protocol) -> Result<u8, Error> {
             f.train.len(),
             f.test.len()
         );
-        let built = build_pack(&build_args(a, &f.train, a.first))?.built;
+        let built = if a.cut == CutMode::Auto {
+            let k = a.first.unwrap_or(1) as usize;
+            let (sources, c) = auto_sources(&f.train, &truth, k, &read, SegmentConfig::default())?;
+            eprintln!(
+                "morphmatch: {}: {} automatic cuts, {} with a truth point in them or within {END_SLACK} s of their end; {} of {} recordings gave fewer than {k}",
+                f.name, c.cuts, c.hits, c.short, c.recordings
+            );
+            check.cuts += c.cuts;
+            check.hits += c.hits;
+            check.short += c.short;
+            check.recordings += c.recordings;
+            build_from(&build_args(a, &f.train, a.first), sources)?.built
+        } else {
+            build_pack(&build_args(a, &f.train, a.first))?.built
+        };
         let set = WithThresholds::scaled(&built.set, a.matching.threshold_scale);
         let cfg = matcher_config(&a.matching, built.set.fps)?;
         let test = recordings(
@@ -632,6 +667,10 @@ fn run_protocol(a: &EvalSpotArgs, p: Protocol) -> Result<u8, Error> {
                 "name": n, "templates": t, "macro_f1": sc.macro_prf().2,
             })).collect::<Vec<_>>(),
             "macro": {"precision": pp, "recall": r, "f1": f},
+            "cuts": (a.cut == CutMode::Auto).then(|| serde_json::json!({
+                "cuts": check.cuts, "hits": check.hits, "end_slack_s": END_SLACK,
+                "short_recordings": check.short, "recordings": check.recordings,
+            })),
             "labels": pooled.labels.iter().map(|(l, s)| serde_json::json!({
                 "label": l, "tp": s.tp, "fp": s.fp, "fn": s.fn_,
                 "precision": s.precision(), "recall": s.recall(), "f1": s.f1(),
@@ -655,6 +694,17 @@ fn run_protocol(a: &EvalSpotArgs, p: Protocol) -> Result<u8, Error> {
             )?;
         }
         pooled.write_table(&mut w)?;
+        if a.cut == CutMode::Auto {
+            writeln!(
+                w,
+                "automatic cuts: {} of {} ({:.1}%) hold a truth point or end within {END_SLACK} s before one; {} of {} recordings gave fewer than K",
+                check.hits,
+                check.cuts,
+                100.0 * check.hits as f64 / check.cuts.max(1) as f64,
+                check.short,
+                check.recordings
+            )?;
+        }
     }
     w.flush()?;
     Ok(EXIT_OK)

@@ -250,7 +250,7 @@ fn open(
                 Box::new(CsvReader::new(lines, &name, &opts).map_err(Error::new)?)
             } else {
                 // A board may print anything before its header: the header is the first line
-                // with a field that is not a number.
+                // with a field that is not a number and a column that names a joint.
                 loop {
                     let Some(line) = lines.next_line()? else {
                         return Err(Error::new("stopped before a header line").context(name));
@@ -259,7 +259,8 @@ fn open(
                         .split([',', '\t', ';'])
                         .any(|f| !f.trim().is_empty() && f.trim().parse::<f64>().is_err());
                     if is_header
-                        && CsvReader::new(Cursor::new(line.as_bytes()), &name, &opts).is_ok()
+                        && CsvReader::new(Cursor::new(line.as_bytes()), &name, &opts)
+                            .is_ok_and(|r| !r.header().joints.is_empty())
                     {
                         lines.skip_repeats_of(&line);
                         let rest: Box<dyn BufRead> =
@@ -421,7 +422,7 @@ pub fn record(
                     if live {
                         say(format!(
                             "rest level {:.4} (still mean {:.4})",
-                            r.level, r.mean
+                            r.level, r.median
                         ));
                     }
                     phase = start_gesture(0, i + 1, &say);
@@ -773,4 +774,119 @@ pub fn run(a: &RecordArgs) -> Result<u8, Error> {
         .map_err(|e| Error::new(e).context(dir.display().to_string()))?;
     run_build(&b)?;
     Ok(EXIT_OK)
+}
+
+/// How automatic cuts compare with truth action points ([`auto_sources`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CutCheck {
+    /// Cuts made.
+    pub cuts: usize,
+    /// Cuts with a truth point inside them or within [`END_SLACK`] of their end.
+    pub hits: usize,
+    /// Recordings where fewer cuts than asked for were found.
+    pub short: usize,
+    /// Recordings segmented.
+    pub recordings: usize,
+}
+
+/// Seconds after a cut's end within which its truth action point still counts as in it.
+pub const END_SLACK: f64 = 0.3;
+
+/// The sources `templates record` would give for recordings of one gesture each: per file of
+/// `files`, its stretch up to halfway between its `k`-th and `(k + 1)`-th truth point (the
+/// user-dependent protocol's head, [`crate::spotting::decide::cut_after`]), its first `k`
+/// repetitions cut by the segmenter with `cfg`, labelled with the file's truth label; each
+/// example the median cut's duration up to the cut's last frame, as `templates record` builds.
+/// Truth is used only to end each head and to name its gesture, and for the check.
+///
+/// # Errors
+/// Reading a file, or a head too short for the still moment.
+pub fn auto_sources(
+    files: &[PathBuf],
+    truth: &[crate::spotting::score::TruthPoint],
+    k: usize,
+    read: &ReadArgs,
+    cfg: SegmentConfig,
+) -> Result<(crate::cli::commands::templates::Sources, CutCheck), Error> {
+    use crate::spotting::build::{cut_around, Example};
+    use crate::spotting::calibrate::Recording;
+    use crate::spotting::decide::cut_after;
+    use crate::spotting::score::TruthPoint;
+    let mut check = CutCheck::default();
+    let mut heads: Vec<(String, Clip, String, Vec<Cut>)> = Vec::new();
+    for f in files {
+        let base = f.file_name().map_or_else(
+            || f.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let mut times: Vec<(f64, String)> = truth
+            .iter()
+            .filter(|p| p.file == base)
+            .map(|p| (p.time_s, p.label.clone()))
+            .collect();
+        if times.is_empty() {
+            continue;
+        }
+        times.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let clip = read.read(f)?;
+        let t0 = clip.time(0);
+        let ts: Vec<f64> = times.iter().map(|t| t.0).collect();
+        let end = cut_after(&ts, k).map_or(clip.frame_count(), |c| {
+            (0..clip.frame_count())
+                .find(|&i| clip.time(i) - t0 >= c)
+                .unwrap_or(clip.frame_count())
+        });
+        let head = clip
+            .range(0, end.max(2))
+            .map_err(|e| Error::new(e).context(base.clone()))?;
+        let (mut cuts, _) = crate::spotting::segment::segment_clip(&head, cfg)
+            .map_err(|e| e.context(base.clone()))?;
+        cuts.truncate(k);
+        check.recordings += 1;
+        if cuts.len() < k {
+            check.short += 1;
+        }
+        for c in &cuts {
+            let (a, b) = (head.time(c.start) - t0, head.time(c.end - 1) - t0);
+            check.cuts += 1;
+            if ts.iter().any(|&t| t >= a && t <= b + END_SLACK) {
+                check.hits += 1;
+            }
+        }
+        heads.push((base, head, times[0].1.clone(), cuts));
+    }
+    let durations: Vec<f64> = heads
+        .iter()
+        .flat_map(|(_, h, _, cuts)| cuts.iter().map(|c| h.time(c.end - 1) - h.time(c.start)))
+        .collect();
+    let before = before_of(&durations).unwrap_or(1.0);
+    let mut sources = crate::cli::commands::templates::Sources::default();
+    for (base, head, label, cuts) in heads {
+        let t0 = head.time(0);
+        for c in &cuts {
+            let t = head.time(c.end - 1) - t0;
+            let Some((s, e)) = cut_around(&head, t, before, 0.0) else {
+                continue;
+            };
+            sources.examples.push(Example {
+                label: label.clone(),
+                name: format!("{base}:{s}-{e}"),
+                clip: head
+                    .range(s, e)
+                    .map_err(|e| Error::new(e).context(base.clone()))?,
+                origin: Some((base.clone(), t)),
+            });
+            sources.truth.push(TruthPoint {
+                file: base.clone(),
+                time_s: t,
+                label: label.clone(),
+            });
+        }
+        sources.recordings.push(Recording {
+            name: base,
+            clip: head,
+            excluded: Vec::new(),
+        });
+    }
+    Ok((sources, check))
 }

@@ -477,7 +477,7 @@ mod tests {
         assert!(run(&f, fps, SegmentConfig::default()).is_empty());
         // Three strokes back to back, 1.5 s each: no rest ends them, max 2 s cuts them.
         let mut f = strokes(fps, 1.0, 1.5, 0.0, 3);
-        f.extend(std::iter::repeat([0.0; 3]).take(30));
+        f.extend(std::iter::repeat_n([0.0; 3], 30));
         let cfg = SegmentConfig {
             max_s: 2.0,
             ..SegmentConfig::default()

@@ -304,7 +304,7 @@ fn automatic_cuts_of_the_msrc12_user_protocol_heads() {
         cuts["hits"].as_u64().unwrap(),
     );
     // One cut per example asked for at most (70 recordings, 2 each), most of them found.
-    assert!(n <= 140 && n >= 100, "{v}");
+    assert!((100..=140).contains(&n), "{v}");
     assert!(hits * 2 >= n, "{v}");
     let f1 = v["macro"]["f1"].as_f64().unwrap();
     assert!(f1 > 0.2, "{v}");

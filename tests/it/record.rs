@@ -218,6 +218,48 @@ fn a_stream_that_ends_early_is_an_error_naming_what_was_cut() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("3 --count values for 2 gestures"));
 }
 
+#[test]
+fn standard_input_is_live_with_prompts_a_countdown_and_a_bad_line_skipped() {
+    let dir = fresh_dir("record-stdin");
+    let pack = dir.join("gestures.mmpk");
+    let mut child = bin()
+        .args(["templates", "record", "--input", "-"])
+        .args(["--gesture", "jump", "--gesture", "punch", "--count", "2"])
+        .args(["--background", "6", "--countdown", "0.4", "-o"])
+        .arg(&pack)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let text = std::fs::read_to_string(session()).unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let writer = std::thread::spawn(move || {
+        for (i, l) in text.lines().enumerate() {
+            let line = if i == 100 { "not,a,frame" } else { l };
+            if writeln!(stdin, "{line}").is_err() {
+                break;
+            }
+        }
+    });
+    let out = child.wait_with_output().unwrap();
+    let _ = writer.join();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{err}");
+    for said in [
+        "stand still",
+        "rest level",
+        "gesture 1/2: jump",
+        "go",
+        "skipped",
+        "jump 2/2",
+        "punch 2/2",
+    ] {
+        assert!(err.contains(said), "no {said:?} in {err}");
+    }
+    fires_on_later(&pack);
+}
+
 /// A pseudo-terminal pair whose descriptors children do not inherit (as in the watch tests).
 fn pair() -> (serialport::TTYPort, serialport::TTYPort) {
     use nix::fcntl::{fcntl, FcntlArg, FdFlag};

@@ -50,7 +50,9 @@ use crate::cli::commands::templates::{run_build, BuildArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
 use crate::io::formats::csv::CsvReader;
-use crate::io::formats::{open_stream, read_path, Layout, MotionStream, ReadOptions, StreamFrame};
+use crate::io::formats::{
+    open_stream, read_path, FormatError, Layout, MotionStream, ReadOptions, StreamFrame,
+};
 use crate::io::serial::{SerialConfig, SerialCounters, SerialLines};
 use crate::motion::Clip;
 use crate::spotting::segment::{Cut, SegmentConfig, Segmenter};
@@ -307,6 +309,7 @@ fn open(
     let mut started: Option<(Instant, f64)> = None;
     let mut index = 0u64;
     let mut raw = StreamFrame::default();
+    let mut last_bad: Option<(usize, usize)> = None;
     let next: NextFrame = Box::new(move |out: &mut StreamFrame| loop {
         if stop.load(Ordering::Relaxed) {
             return Ok(false);
@@ -314,7 +317,14 @@ fn open(
         match stream.next_frame(&mut raw) {
             Ok(true) => {}
             Ok(false) => return Ok(false),
-            Err(e) if live => {
+            Err(e @ FormatError::Syntax { .. }) if live => {
+                // The reader has consumed the bad line; a position seen twice means it cannot
+                // move on.
+                let pos = e.position();
+                if pos.is_some() && pos == last_bad {
+                    return Err(Error::new(e));
+                }
+                last_bad = pos;
                 eprintln!("morphmatch: skipped: {e}");
                 continue;
             }

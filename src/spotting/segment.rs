@@ -423,13 +423,16 @@ pub fn segment_clip(clip: &Clip, cfg: SegmentConfig) -> Result<(Vec<Cut>, Rest),
 mod tests {
     use super::*;
 
+    /// Where the test joint rests (all zeros would be no reading).
+    const HOME: Sample = [0.1, 1.0, 0.0];
+
     /// One linear joint at `fps`: still, then strokes out and back of `stroke` seconds with
     /// `rest` seconds still between them.
     fn strokes(fps: f64, still: f64, stroke: f64, rest: f64, n: usize) -> Vec<Sample> {
         let mut v = Vec::new();
         let hold = |v: &mut Vec<Sample>, s: f64| {
             for _ in 0..(s * fps).round() as usize {
-                v.push([0.0, 0.0, 0.0]);
+                v.push(HOME);
             }
         };
         hold(&mut v, still);
@@ -440,7 +443,11 @@ mod tests {
                 let u = i as f64 / m as f64;
                 let tau = std::f64::consts::TAU;
                 let a = tau * u - (tau * u).sin();
-                v.push([(0.3 * a.sin()) as f32, (0.3 * (1.0 - a.cos())) as f32, 0.0]);
+                v.push([
+                    HOME[0] + (0.3 * a.sin()) as f32,
+                    HOME[1] + (0.3 * (1.0 - a.cos())) as f32,
+                    0.0,
+                ]);
             }
             hold(&mut v, rest);
         }
@@ -477,7 +484,7 @@ mod tests {
         assert!(run(&f, fps, SegmentConfig::default()).is_empty());
         // Three strokes back to back, 1.5 s each: no rest ends them, max 2 s cuts them.
         let mut f = strokes(fps, 1.0, 1.5, 0.0, 3);
-        f.extend(std::iter::repeat_n([0.0; 3], 30));
+        f.extend(std::iter::repeat_n(HOME, 30));
         let cfg = SegmentConfig {
             max_s: 2.0,
             ..SegmentConfig::default()
@@ -515,6 +522,17 @@ mod tests {
         }
         assert_eq!(cuts.len(), 1, "{cuts:?}");
         assert!(cuts[0].start >= 90 - 3);
+    }
+
+    #[test]
+    fn zeros_are_no_reading_and_the_still_moment_starts_after_them() {
+        let fps = 30.0;
+        // Half a second of zeros (no skeleton), then the still second and two strokes.
+        let mut f = vec![[0.0; 3]; 15];
+        f.extend(strokes(fps, 1.0, 1.0, 1.0, 2));
+        let cuts = run(&f, fps, SegmentConfig::default());
+        assert_eq!(cuts.len(), 2, "{cuts:?}");
+        assert!(cuts[0].start.abs_diff(15 + 30) <= 3, "{cuts:?}");
     }
 
     #[test]

@@ -1,5 +1,5 @@
 //! The integration test binary: reading real motion files, malformed input, round trips, the CLI,
-//! retrieval, evaluation, classification, templates, spotting and `watch`.
+//! retrieval, evaluation, classification, templates, recording examples, spotting and `watch`.
 //!
 //! `cargo test` runs on the bundled data of `data/`; `cargo test -- --ignored` runs the tests
 //! that need the research-only corpora of `../shared/data` (see [`fixtures`]) and the surveys.

@@ -312,14 +312,14 @@ pub struct MatcherArgs {
     pub compete: bool,
 
     /// Seconds an event waits for competitors before it is released [default: the pack's, else
-    /// 0.3].
+    /// 0.5].
     ///
     /// Adds to the latency of every event.
     #[arg(long, value_name = "SECONDS", value_parser = ranged::<f64>("a number", Interval::NON_NEGATIVE))]
     pub hold: Option<f64>,
 
     /// Share of the shorter window two events must overlap by to compete [default: the pack's,
-    /// else 1/3].
+    /// else 0: any contact].
     #[arg(long, value_name = "SHARE", value_parser = ranged::<f32>("a share", Interval::closed(0.0, 1.0)))]
     pub overlap: Option<f32>,
 
@@ -734,7 +734,7 @@ mod tests {
             [
                 "competition: the pack records --no-compete, the flag gives --compete",
                 "hold: the pack records 0.5 s (15 frames), the flag gives --hold 0.3 s (9 frames)",
-                "overlap: the pack records 0.33333334, the flag gives --overlap 0.5",
+                "overlap: the pack records 0, the flag gives --overlap 0.5",
                 "hop: the pack records 4, the flag gives --hop 2",
                 "scales: the pack records 1, the flag gives --scales 0.8,1",
                 "features: the pack records --refine 0.5, the flag gives --incremental",

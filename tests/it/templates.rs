@@ -120,7 +120,7 @@ fn a_pack_records_its_matcher_settings_and_a_flag_that_overrides_one_says_so() {
 }
 
 #[test]
-fn a_version_1_pack_is_read_with_the_default_settings() {
+fn a_version_1_pack_is_read_with_the_settings_it_was_used_with() {
     // The bundled pack in version 1: the same bytes without the settings section.
     let v2 = std::fs::read(crate::fixtures::demo_data("demo.mmpk")).unwrap();
     let section = usize::from(u16::from_le_bytes([v2[24], v2[25]])) + 2;
@@ -138,11 +138,14 @@ fn a_version_1_pack_is_read_with_the_default_settings() {
         .unwrap());
     assert!(
         text.contains("template pack v1")
-            && text.contains("matcher settings (version 1 records none: the defaults): hop 2,"),
+            && text.contains(
+                "matcher settings (version 1 records none: those it was used with): hop 2,"
+            ),
         "{text}"
     );
-    // The bundled pack records the defaults, so both spot alike, and a flag on a version 1
-    // pack overrides a default, not a recorded setting: no line.
+    // A version 1 pack spots with the competition of its time (a 0.3 s hold, a third of
+    // overlap), so the bundled pack spots alike when told so; a flag on a version 1 pack
+    // overrides a default, not a recorded setting: no line.
     let rec = crate::fixtures::demo_data("recording.csv");
     let run = |pack: &Path, flags: &[&str]| {
         bin()
@@ -156,7 +159,10 @@ fn a_version_1_pack_is_read_with_the_default_settings() {
     };
     let (a, b) = (
         run(&path, &[]),
-        run(&crate::fixtures::demo_data("demo.mmpk"), &[]),
+        run(
+            &crate::fixtures::demo_data("demo.mmpk"),
+            &["--hold", "0.3", "--overlap", "0.33333334"],
+        ),
     );
     assert_eq!(a.stdout, b.stdout);
     assert!(!a.stdout.is_empty());
@@ -215,7 +221,7 @@ fn build_from_a_manifest_then_show_it() {
     );
     assert_eq!(
         (st["hold_frames"].as_u64(), st["budget"].as_u64()),
-        (Some(36), Some(0))
+        (Some(60), Some(0))
     );
     assert_eq!(shown["fps"].as_f64().unwrap().round(), 120.0);
     assert_eq!(shown["epsilon"], 10.0);

@@ -292,7 +292,9 @@ impl Live {
 
 #[test]
 fn stdin_each_event_arrives_before_the_next_frame_is_written() {
-    let p = pack("slow-stdin");
+    // A hold of 0.3 s: no event of the clip's last is held past its last frame (it would come
+    // only when stdin closes).
+    let p = pack_with("slow-stdin", &["--hold", "0.3"]);
     let clip = demo("07_01.bvh");
     // Where the events fall, from the same frames as a file.
     let expected: Vec<u64> = watch_file(&p, &clip, &[])
@@ -556,7 +558,8 @@ fn pair() -> (serialport::TTYPort, serialport::TTYPort) {
 #[test]
 fn serial_over_a_pty_with_garbage_a_disconnect_and_a_reconnect() {
     use serialport::SerialPort;
-    let p = pack("serial");
+    // The hold this test's timing is written for (below).
+    let p = pack_with("serial", &["--hold", "0.3"]);
     let lines = csv("07_01.bvh");
     let link = tmp("ttyFAKE");
     let point = |target: &str| {

@@ -94,7 +94,7 @@ pub use emit::{JointSpec, PackParts, TemplateSpec};
 pub use parse::validate;
 pub use settings::{
     hold_frames, Settings, DEFAULT_HOLD_SECONDS, DEFAULT_HOP, DEFAULT_MOTION_GATE, DEFAULT_OVERLAP,
-    DEFAULT_SCALES,
+    DEFAULT_SCALES, VERSION_1_HOLD_SECONDS, VERSION_1_OVERLAP,
 };
 pub use view::{Header, JointInfo, Pack, TemplateView};
 pub use wire::{

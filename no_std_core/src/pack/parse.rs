@@ -179,7 +179,7 @@ pub(super) fn header(i: &[u8]) -> Res<'_, Header> {
         return fail(r, Problem::FrameRate);
     }
     let (r5, settings) = if version == VERSION_1 {
-        (r5, Settings::defaults(fps))
+        (r5, Settings::version_1(fps))
     } else {
         settings_section(r5, fps)?
     };

@@ -11,10 +11,17 @@ use crate::matcher::{Competition, FeatureMode, MatcherConfig, MAX_SCALES};
 pub const DEFAULT_HOP: u32 = 2;
 /// Default time scales of the template durations (docs/design.md).
 pub const DEFAULT_SCALES: [f32; 3] = [0.8, 1.0, 1.25];
-/// Default seconds an event is held for competitors.
-pub const DEFAULT_HOLD_SECONDS: f64 = 0.3;
-/// Default share of the shorter window two events overlap by to compete.
-pub const DEFAULT_OVERLAP: f32 = 1.0 / 3.0;
+/// Default seconds an event is held for competitors: long enough that the deeper of two
+/// minima of one repetition (a template matching the stroke and the return) wins
+/// (docs/measurements.md, "User-dependent protocol").
+pub const DEFAULT_HOLD_SECONDS: f64 = 0.5;
+/// Default share of the shorter window two events overlap by to compete: any contact, so that
+/// no second event touches the window of the one just released.
+pub const DEFAULT_OVERLAP: f32 = 0.0;
+/// The hold of a version 1 pack, which records no settings, in seconds.
+pub const VERSION_1_HOLD_SECONDS: f64 = 0.3;
+/// The overlap of a version 1 pack.
+pub const VERSION_1_OVERLAP: f32 = 1.0 / 3.0;
 /// Default motion gate.
 pub const DEFAULT_MOTION_GATE: f32 = 2.0;
 
@@ -24,9 +31,9 @@ pub const DEFAULT_MOTION_GATE: f32 = 2.0;
 /// ```
 /// use morphmatch_core::pack::Settings;
 /// let s = Settings::defaults(120.0);
-/// assert_eq!((s.hop, s.scales(), s.hold), (2, &[0.8, 1.0, 1.25][..], 36));
+/// assert_eq!((s.hop, s.scales(), s.hold), (2, &[0.8, 1.0, 1.25][..], 60));
 /// let cfg = s.config();
-/// assert_eq!(cfg.compete.map(|c| c.hold), Some(36));
+/// assert_eq!(cfg.compete.map(|c| c.hold), Some(60));
 /// assert_eq!(cfg.motion_gate, Some(2.0));
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,8 +65,8 @@ impl Settings {
     /// The default settings for templates cut at `fps`: hop [`DEFAULT_HOP`], scales
     /// [`DEFAULT_SCALES`], competition on with a hold of [`DEFAULT_HOLD_SECONDS`] (rounded to
     /// frames) and an overlap of [`DEFAULT_OVERLAP`], motion gate [`DEFAULT_MOTION_GATE`], no
-    /// budget, plain incremental features. A version 1 pack has these; a version 2 pack takes
-    /// the default of each record it omits.
+    /// budget, plain incremental features. A version 2 pack takes the default of each record it
+    /// omits.
     pub fn defaults(fps: f32) -> Settings {
         let mut scales = [0.0; MAX_SCALES];
         scales[..DEFAULT_SCALES.len()].copy_from_slice(&DEFAULT_SCALES);
@@ -74,6 +81,17 @@ impl Settings {
             budget: None,
             mode: FeatureMode::Incremental,
             refine: None,
+        }
+    }
+
+    /// The settings of a version 1 pack (templates cut at `fps`): [`Settings::defaults`] with
+    /// the competition it was calibrated for, a hold of [`VERSION_1_HOLD_SECONDS`] and an
+    /// overlap of [`VERSION_1_OVERLAP`].
+    pub fn version_1(fps: f32) -> Settings {
+        Settings {
+            hold: hold_frames(VERSION_1_HOLD_SECONDS, fps),
+            overlap: VERSION_1_OVERLAP,
+            ..Settings::defaults(fps)
         }
     }
 

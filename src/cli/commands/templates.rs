@@ -749,7 +749,7 @@ fn run_show(a: &ShowArgs) -> Result<u8, Error> {
             out,
             "matcher settings{}: {}",
             if pack.version() == 1 {
-                " (version 1 records none: the defaults)"
+                " (version 1 records none: those it was used with)"
             } else {
                 ""
             },

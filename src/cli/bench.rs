@@ -47,9 +47,17 @@ pub struct SpotBenchArgs {
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub hop: u32,
 
-    /// Templates: three one-second cuts from each bundled clip, up to this many.
-    #[arg(long, value_name = "K", default_value_t = 16, value_parser = clap::value_parser!(u16).range(1..=16))]
+    /// Templates: one-second cuts spread over each bundled clip (three a clip, more when K
+    /// needs them), up to this many.
+    ///
+    /// Up to 24, three cuts a clip; 64 (the desktop matcher's capacity) takes eight.
+    #[arg(long, value_name = "K", default_value_t = 16, value_parser = clap::value_parser!(u16).range(1..=64))]
     pub templates: u16,
+
+    /// Events compete as `spot` lets them by default (a hold of 0.5 s, any contact of
+    /// windows: the pack settings' defaults).
+    #[arg(long)]
+    pub compete: bool,
 
     /// Refined features: the simplifiers at F times epsilon, each window simplified again at
     /// epsilon (as `spot --refine`).
@@ -362,7 +370,9 @@ fn spot(a: &SpotBenchArgs) -> Result<u8, Error> {
     use morphmatch_core::motion::Instant as At;
 
     let named = demo_clips()?;
-    let set = cut_templates(&named, 3, usize::from(a.templates), 0.6)?;
+    let k = usize::from(a.templates);
+    let per_clip = k.div_ceil(named.len().max(1)).max(3);
+    let set = cut_templates(&named, per_clip, k, 0.6)?;
     let clips: Vec<_> = named.into_iter().map(|(_, c)| c).collect();
     let first = &clips[0];
     let cfg = MatcherConfig {
@@ -372,6 +382,13 @@ fn spot(a: &SpotBenchArgs) -> Result<u8, Error> {
             FeatureMode::Batch
         } else {
             FeatureMode::Incremental
+        },
+        compete: if a.compete {
+            morphmatch_core::pack::Settings::defaults(set.fps as f32)
+                .config()
+                .compete
+        } else {
+            None
         },
         ..MatcherConfig::default()
     };
@@ -412,7 +429,7 @@ fn spot(a: &SpotBenchArgs) -> Result<u8, Error> {
             "{}",
             serde_json::json!({
                 "frames": times.len(), "joints": first.joint_count(), "templates": set.templates.len(),
-                "scales": 3, "hop": a.hop, "features": features, "events": events,
+                "scales": 3, "hop": a.hop, "features": features, "compete": a.compete, "events": events,
                 "windows": stats.windows, "abandoned": stats.abandoned,
                 "frame_us": {"median": round3(q(0.5)), "mean": round3(mean), "p90": round3(q(0.9)),
                              "p99": round3(q(0.99)), "max": round3(q(1.0))},
@@ -422,11 +439,12 @@ fn spot(a: &SpotBenchArgs) -> Result<u8, Error> {
     } else {
         writeln!(
             w,
-            "{} frames, {} joints, {} templates x 3 scales, hop {}, {features} features: {} events; {} windows, {} abandoned by the bounds",
+            "{} frames, {} joints, {} templates x 3 scales, hop {}, {features} features, {}: {} events; {} windows, {} abandoned by the bounds",
             times.len(),
             first.joint_count(),
             set.templates.len(),
             a.hop,
+            if a.compete { "competition" } else { "no competition" },
             events,
             stats.windows,
             stats.abandoned

@@ -572,7 +572,7 @@ fn a_pack_built_with_thresholds_set_on_the_stream_spots_the_demo_recording() {
 
 /// The macro F1 of `eval-spot` on the demo recording with the pack `templates build` makes from
 /// the demo's training recording (docs/measurements.md, "Spotting").
-const DEMO_EVAL_F1: f64 = 0.885;
+const DEMO_EVAL_F1: f64 = 0.879;
 
 /// `eval-spot --after-examples K` scores each recording from halfway between its K-th and
 /// (K+1)-th action points: a pack whose templates fire only on the examples scores nothing

@@ -252,7 +252,7 @@ fn build_from_a_manifest_then_show_it() {
         .unwrap());
     assert!(text.contains("template pack v2"), "{text}");
     assert!(
-        text.contains("matcher settings: hop 2, scales 0.8,1,1.25, competition on (hold 36 frames"),
+        text.contains("matcher settings: hop 2, scales 0.8,1,1.25, competition on (hold 60 frames"),
         "{text}"
     );
     assert!(text.contains("31 joints, 3 templates"), "{text}");

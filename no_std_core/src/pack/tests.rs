@@ -156,7 +156,7 @@ fn grammar_header() {
         h,
         Header {
             version: 1,
-            settings: Settings::defaults(30.0),
+            settings: Settings::version_1(30.0),
             joints: 2,
             templates: 2,
             lambda: 128.0,
@@ -760,14 +760,31 @@ fn v2_round_trips_its_settings_and_reads_as_v1_without_them() {
         (Some(1800), None, Some(0.5))
     );
     assert!(cfg.check().is_ok() && cfg.check_options().is_ok());
-    // The version 1 form of the same pack: the same templates, the default settings.
+    // The version 1 form of the same pack: the same templates, the settings of its time (a
+    // 0.3 s hold, a third of overlap), otherwise the defaults.
     let v1b = build();
     let v1 = Pack::<4>::parse(&v1b).unwrap();
-    assert_eq!((v1.version(), v1.settings()), (1, Settings::defaults(30.0)));
+    assert_eq!(
+        (v1.version(), v1.settings()),
+        (1, Settings::version_1(30.0))
+    );
     assert_eq!(v1.template(1).unwrap(), p.template(1).unwrap());
+    let old = v1.settings().config();
+    assert_eq!(
+        old.compete.map(|c| (c.hold, c.overlap)),
+        Some((9, 1.0 / 3.0))
+    );
     let d = Settings::defaults(30.0).config();
-    assert_eq!(d.compete.map(|c| (c.hold, c.overlap)), Some((9, 1.0 / 3.0)));
+    assert_eq!(d.compete.map(|c| (c.hold, c.overlap)), Some((15, 0.0)));
     assert_eq!((d.hop, d.motion_gate, d.budget), (2, Some(2.0), None));
+    assert_eq!(
+        Settings {
+            hold: d.compete.map_or(0, |c| c.hold),
+            overlap: 0.0,
+            ..v1.settings()
+        },
+        Settings::defaults(30.0)
+    );
 }
 
 /// A version 2 header of fps 30 followed by the section `records`, for the grammar's tests.
@@ -949,7 +966,7 @@ fn grammar_each_setting_and_its_range() {
             bad(SettingTag::Features).map(|s| (s.mode, s.refine))
         );
     }
-    assert_eq!(d.hold, 9);
+    assert_eq!(d.hold, 15);
     assert_eq!(
         PackError::BadSetting {
             offset: 28,

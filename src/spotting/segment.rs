@@ -12,9 +12,11 @@
 //! # The rest level
 //!
 //! The first [`SegmentConfig::still_s`] seconds of the stream are a still moment (the person is
-//! asked to stand still): their smoothed speeds give the rest level, `mean + max(k sd, (r - 1)
-//! mean)` with `k` = [`SegmentConfig::rest_sds`] and `r` = [`SegmentConfig::rest_ratio`], so that
-//! sensor noise (a Kinect's jitter) and a living body's sway do not count as motion.
+//! asked to stand still): their smoothed speeds give the rest level, `median + max(k spread,
+//! (r - 1) median)`, the spread being the median absolute deviation times 1.4826, with `k` =
+//! [`SegmentConfig::rest_sds`] and `r` = [`SegmentConfig::rest_ratio`], so that sensor noise (a
+//! Kinect's jitter), a living body's sway and the jump of a skeleton first found do not count as
+//! motion.
 //!
 //! # Bursts
 //!

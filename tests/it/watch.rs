@@ -613,9 +613,15 @@ fn serial_over_a_pty_with_garbage_a_disconnect_and_a_reconnect() {
     point(&held.name().unwrap());
     live.wait_stderr("reconnected");
     // The board restarts: its header again (skipped), its clock from 0 (the stream goes on).
-    for l in &lines {
-        board.write_all(l.as_bytes()).unwrap();
-        board.write_all(b"\n").unwrap();
+    // Paced as a board sends (a serial port drops the frames the matcher is late for), and
+    // twice: an event is released only by frames after its hold, so the second pass's events
+    // are released by the third's frames.
+    for _ in 0..2 {
+        for l in &lines {
+            board.write_all(l.as_bytes()).unwrap();
+            board.write_all(b"\n").unwrap();
+            std::thread::sleep(std::time::Duration::from_millis(4));
+        }
     }
     // The first pass's last event (07_01's second walk, decided at 2.28 s) is held for its
     // competitors for 0.3 s, past the pass's end at 2.64 s: it is released by the second pass's

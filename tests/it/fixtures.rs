@@ -111,3 +111,15 @@ pub fn write_demo_manifest(path: &Path) {
     }
     std::fs::write(path, text).unwrap();
 }
+
+/// A pseudo-terminal pair whose descriptors children do not inherit (serialport opens them
+/// without close-on-exec; a child holding the board's end would keep the port from going away).
+pub fn pty_pair() -> (serialport::TTYPort, serialport::TTYPort) {
+    use nix::fcntl::{fcntl, FcntlArg, FdFlag};
+    use std::os::fd::AsRawFd;
+    let (a, b) = serialport::TTYPort::pair().unwrap();
+    for fd in [a.as_raw_fd(), b.as_raw_fd()] {
+        fcntl(fd, FcntlArg::F_SETFD(FdFlag::FD_CLOEXEC)).unwrap();
+    }
+    (a, b)
+}

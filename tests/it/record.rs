@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Output, Stdio};
 
-use crate::fixtures::{bin, bundled, fresh_dir, shared};
+use crate::fixtures::{bin, bundled, fresh_dir, pty_pair, shared};
 
 fn session() -> PathBuf {
     bundled("record/session.csv")
@@ -260,22 +260,11 @@ fn standard_input_is_live_with_prompts_a_countdown_and_a_bad_line_skipped() {
     fires_on_later(&pack);
 }
 
-/// A pseudo-terminal pair whose descriptors children do not inherit (as in the watch tests).
-fn pair() -> (serialport::TTYPort, serialport::TTYPort) {
-    use nix::fcntl::{fcntl, FcntlArg, FdFlag};
-    use std::os::fd::AsRawFd;
-    let (a, b) = serialport::TTYPort::pair().unwrap();
-    for fd in [a.as_raw_fd(), b.as_raw_fd()] {
-        fcntl(fd, FcntlArg::F_SETFD(FdFlag::FD_CLOEXEC)).unwrap();
-    }
-    (a, b)
-}
-
 #[test]
 fn a_session_over_a_serial_port_makes_a_pack_that_fires_on_a_third_repetition() {
     use serialport::SerialPort;
     let dir = fresh_dir("record-serial");
-    let (mut board, held) = pair();
+    let (mut board, held) = pty_pair();
     let port = held.name().unwrap();
     let pack = dir.join("gestures.mmpk");
     let child = bin()

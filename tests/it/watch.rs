@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use crate::fixtures::{bin, demo, demo_data, temp_dir};
+use crate::fixtures::{bin, demo, demo_data, pty_pair, temp_dir};
 
 fn tmp(name: &str) -> PathBuf {
     temp_dir("watch").join(name)
@@ -543,18 +543,6 @@ fn a_slow_callback_on_a_lossless_reader_loses_no_frame() {
     assert!(s.events > 0, "{s}");
 }
 
-/// A pseudo-terminal pair whose descriptors children do not inherit (serialport opens them
-/// without close-on-exec; a `watch` holding the board's end would keep the port from going away).
-fn pair() -> (serialport::TTYPort, serialport::TTYPort) {
-    use nix::fcntl::{fcntl, FcntlArg, FdFlag};
-    use std::os::fd::AsRawFd;
-    let (a, b) = serialport::TTYPort::pair().unwrap();
-    for fd in [a.as_raw_fd(), b.as_raw_fd()] {
-        fcntl(fd, FcntlArg::F_SETFD(FdFlag::FD_CLOEXEC)).unwrap();
-    }
-    (a, b)
-}
-
 #[test]
 fn serial_over_a_pty_with_garbage_a_disconnect_and_a_reconnect() {
     use serialport::SerialPort;
@@ -568,7 +556,7 @@ fn serial_over_a_pty_with_garbage_a_disconnect_and_a_reconnect() {
         std::os::unix::fs::symlink(target, &t).unwrap();
         std::fs::rename(&t, &link).unwrap();
     };
-    let (mut board, held) = pair();
+    let (mut board, held) = pty_pair();
     point(&held.name().unwrap());
     let live = Live::start(&[
         "watch".as_ref(),
@@ -609,7 +597,7 @@ fn serial_over_a_pty_with_garbage_a_disconnect_and_a_reconnect() {
     drop(board);
     drop(held);
     live.wait_stderr("disconnected");
-    let (mut board, held) = pair();
+    let (mut board, held) = pty_pair();
     point(&held.name().unwrap());
     live.wait_stderr("reconnected");
     // The board restarts: its header again (skipped), its clock from 0 (the stream goes on).

@@ -13,7 +13,7 @@
 # session.csv: still, two repetitions of "jump" (01_01, forward jumps, 2 s each), two of "punch"
 # (02_05, punch/strike, 2 s each), a second of rest between repetitions, then 6.2 s of walking
 # (07_07 then 07_08, one after the other) as the background. later.csv: a third repetition of each, with rests; later-truth.csv
-# puts an action point at the end of each.
+# puts a point at the end of each (the repetition's end).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)

@@ -11,27 +11,39 @@
 //!
 //! # The rest level
 //!
-//! The first [`SegmentConfig::still_s`] seconds of the stream are a still moment (the person is
-//! asked to stand still): their smoothed speeds give the rest level, `median + max(k spread,
+//! The stream starts with a still moment of [`SegmentConfig::still_s`] seconds (the person is
+//! asked to stand still): its smoothed speeds give the rest level, `median + max(k spread,
 //! (r - 1) median)`, the spread being the median absolute deviation times 1.4826, with `k` =
 //! [`SegmentConfig::rest_sds`] and `r` = [`SegmentConfig::rest_ratio`], so that sensor noise (a
 //! Kinect's jitter), a living body's sway and the jump of a skeleton first found do not count as
-//! motion.
+//! motion. The still moment is the first window of that length with no speed above the level
+//! learned from it: a person still moving when the stream starts is waited for.
 //!
 //! # Bursts
 //!
 //! A burst starts when the smoothed speed rises above the rest level and ends at the last frame
 //! above it once the speed has stayed at or under it for [`SegmentConfig::gap_s`] (a stroke's
-//! turnaround, shorter, does not end it). A burst shorter than [`SegmentConfig::min_s`] is
-//! dropped (a twitch). A burst that reaches [`SegmentConfig::max_s`] without a rest (repetitions
+//! turnaround, shorter, does not end it). A repetition ends where it started: while the pose is
+//! farther from the burst's first pose than [`SegmentConfig::hold_ratio`] of the burst's largest
+//! distance from it so far, the person is holding the gesture's apex (the return is still to
+//! come) and the burst goes on, for at most [`SegmentConfig::hold_s`] of stillness (a gesture
+//! that ends elsewhere, a step or a turn, ends too). A burst shorter than
+//! [`SegmentConfig::min_s`] is dropped (a twitch). A burst that reaches [`SegmentConfig::max_s`] without a rest (repetitions
 //! performed back to back) is cut at its slowest moment, the least smoothed speed at least
 //! `min_s` from either end, and the rest goes on as the next burst.
+//!
+//! # The apex
+//!
+//! Each cut's action point ([`Cut::apex`]) is its frame farthest in pose from its first frame
+//! (the same distance as the speed's, between two poses): where a stroke turns round or a pose is
+//! held, the moment a trigger should fire, not the end of the return.
 //!
 //! # Contract
 //!
 //! Pure: no I/O, no clock; frames are pushed one at a time with their joints' kinds
 //! ([`Segmenter::push`]) and a cut comes back when it is decided. Non-finite samples count as no
-//! motion. Memory: the current burst's smoothed speeds (at most `max_s` of them) and the
+//! motion. Memory: the current burst's smoothed speeds and distances from its first pose (at
+//! most `max_s` of each), its first pose, the poses over the smoothing's delay and the
 //! smoothing window.
 
 use std::collections::VecDeque;
@@ -55,6 +67,12 @@ pub struct SegmentConfig {
     pub rest_ratio: f64,
     /// Seconds under the rest level that end a burst.
     pub gap_s: f64,
+    /// A burst ends only once its pose is back within this fraction of its largest distance
+    /// from its first pose (1 or more: at any rest, held pose or not).
+    pub hold_ratio: f64,
+    /// Seconds under the rest level that end a burst even away from its first pose (the
+    /// longest hold: a gesture that ends elsewhere, a step or a turn, still ends).
+    pub hold_s: f64,
     /// Shortest repetition (seconds); shorter bursts are dropped.
     pub min_s: f64,
     /// Longest repetition (seconds); longer bursts are cut at their slowest moment.
@@ -63,7 +81,8 @@ pub struct SegmentConfig {
 
 impl Default for SegmentConfig {
     /// A second still, a fifth of a second of smoothing, 0.3 s of gap, rest level 4 spreads or 2x
-    /// the still median, repetitions from 0.4 to 4 s (a hand gesture's stroke and return; MSRC-12's
+    /// the still median, a repetition back at least halfway to its first pose before it ends
+    /// (or still for 0.8 s), repetitions from 0.4 to 4 s (a hand gesture's stroke and return; MSRC-12's
     /// gestures take 1 to 3 s).
     fn default() -> Self {
         SegmentConfig {
@@ -72,6 +91,8 @@ impl Default for SegmentConfig {
             rest_sds: 4.0,
             rest_ratio: 2.0,
             gap_s: 0.3,
+            hold_ratio: 0.5,
+            hold_s: 0.8,
             min_s: 0.4,
             max_s: 4.0,
         }
@@ -91,6 +112,8 @@ impl SegmentConfig {
             ("rest sds", self.rest_sds, false),
             ("rest ratio", self.rest_ratio, false),
             ("gap", self.gap_s, false),
+            ("hold ratio", self.hold_ratio, false),
+            ("hold", self.hold_s, false),
             ("min duration", self.min_s, false),
             ("max duration", self.max_s, true),
         ];
@@ -123,6 +146,9 @@ pub struct Cut {
     pub start: usize,
     /// One past the last frame.
     pub end: usize,
+    /// Its apex, the action point: the frame farthest in pose from its first frame (within
+    /// `[start, end)`).
+    pub apex: usize,
 }
 
 /// The still moment's speed.
@@ -167,16 +193,19 @@ impl Rest {
 
 #[derive(Debug, Clone)]
 enum State {
-    /// Learning the rest level: the smoothed speeds so far.
-    Learning(Vec<f64>),
+    /// Learning the rest level: the last smoothed speeds, up to the still moment's length.
+    Learning(VecDeque<f64>),
     /// At rest.
     Resting,
-    /// In a burst since frame `start`: the smoothed speeds from `start` on, and how many
-    /// frames at the end are at or under the level.
+    /// In a burst since frame `start`: the smoothed speeds from `start` on, each frame's
+    /// distance from the pose it started from, and how many frames at the end are at or under
+    /// the level.
     Moving {
         start: usize,
         speeds: Vec<f64>,
+        away: Vec<f64>,
         below: usize,
+        home: Vec<Sample>,
     },
 }
 
@@ -187,6 +216,8 @@ pub struct Segmenter {
     fps: f64,
     prev: Option<Vec<Sample>>,
     window: VecDeque<f64>,
+    /// The last poses, as many as the smoothing's delay: a burst's first pose is the oldest.
+    poses: VecDeque<Vec<Sample>>,
     /// Frames pushed.
     index: usize,
     state: State,
@@ -236,8 +267,9 @@ impl Segmenter {
             fps,
             prev: None,
             window: VecDeque::new(),
+            poses: VecDeque::new(),
             index: 0,
-            state: State::Learning(Vec::new()),
+            state: State::Learning(VecDeque::new()),
             rest: None,
             quiet_until: 0,
         })
@@ -298,32 +330,57 @@ impl Segmenter {
         // Summed again each frame (a few values): a running sum would leave rounding residue
         // above an exactly still rest.
         let smooth = self.window.iter().sum::<f64>() / self.window.len() as f64;
+        if self.poses.len() > self.lag() {
+            if let Some(mut p) = self.poses.pop_front() {
+                p.copy_from_slice(joints);
+                self.poses.push_back(p);
+            }
+        } else {
+            self.poses.push_back(joints.to_vec());
+        }
         let i = self.index;
         self.index += 1;
-        self.step(i, smooth, has_speed)
+        self.step(i, smooth, has_speed, joints, kinds)
     }
 
-    fn step(&mut self, i: usize, smooth: f64, has_speed: bool) -> Option<Cut> {
+    fn step(
+        &mut self,
+        i: usize,
+        smooth: f64,
+        has_speed: bool,
+        joints: &[Sample],
+        kinds: &[JointKind],
+    ) -> Option<Cut> {
         let still = frames(self.cfg.still_s, self.fps);
         match &mut self.state {
             State::Learning(v) => {
                 // The still moment counts from the first reading; its first frame has no speed.
                 if has_speed {
-                    v.push(smooth);
+                    v.push_back(smooth);
                 }
                 if v.len() + 1 >= still {
-                    self.rest = Some(Rest::of(v, &self.cfg));
-                    self.state = State::Resting;
+                    // Still: no speed of the window above the level learned from it.
+                    let r = Rest::of(v.make_contiguous(), &self.cfg);
+                    if v.iter().all(|&x| x <= r.level) {
+                        self.rest = Some(r);
+                        self.state = State::Resting;
+                    } else {
+                        v.pop_front();
+                    }
                 }
                 None
             }
             State::Resting => {
                 let level = self.rest.map_or(0.0, |r| r.level);
                 if smooth > level && i >= self.quiet_until {
+                    let home = self.poses.front().map_or_else(|| joints.to_vec(), Vec::clone);
+                    let away = displacement(&home, joints, kinds);
                     self.state = State::Moving {
                         start: i,
                         speeds: vec![smooth],
+                        away: vec![away],
                         below: 0,
+                        home,
                     };
                 }
                 None
@@ -331,26 +388,36 @@ impl Segmenter {
             State::Moving {
                 start,
                 speeds,
+                away,
                 below,
+                home,
             } => {
                 let level = self.rest.map_or(0.0, |r| r.level);
                 speeds.push(smooth);
+                let now = displacement(home, joints, kinds);
+                away.push(now);
+                let peak = away.iter().copied().fold(0.0, f64::max);
+                let back = now <= self.cfg.hold_ratio * peak;
                 if smooth > level {
                     *below = 0;
                 } else {
                     *below += 1;
                 }
-                let (min, max, gap) = (
+                let (min, max, gap, hold) = (
                     frames(self.cfg.min_s, self.fps),
                     frames(self.cfg.max_s, self.fps),
                     frames(self.cfg.gap_s, self.fps),
+                    frames(self.cfg.hold_s, self.fps),
                 );
-                if *below >= gap {
+                // A rest that reaches the longest repetition ends it too, held pose or not.
+                let full = speeds.len() >= max;
+                if *below >= gap && (back || *below >= hold || full) {
                     // Ended at the last frame above the level.
                     let len = speeds.len() - *below;
                     let (a, b) = (*start, *start + len);
+                    let apex = farthest(&away[..len]);
                     self.state = State::Resting;
-                    let cut = self.shifted(a, b);
+                    let cut = self.shifted(a, b, apex);
                     return (len >= min).then_some(cut);
                 }
                 if speeds.len() >= max {
@@ -361,9 +428,11 @@ impl Segmenter {
                         .min_by(|&a, &b| speeds[a].total_cmp(&speeds[b]))
                         .unwrap_or(speeds.len() / 2);
                     let (a, b) = (*start, *start + split);
+                    let apex = farthest(&away[..split]);
                     *start += split;
                     speeds.drain(..split);
-                    return Some(self.shifted(a, b));
+                    away.drain(..split);
+                    return Some(self.shifted(a, b, apex));
                 }
                 None
             }
@@ -375,25 +444,41 @@ impl Segmenter {
         let State::Moving {
             start,
             speeds,
+            away,
             below,
+            ..
         } = std::mem::replace(&mut self.state, State::Resting)
         else {
             return None;
         };
         let len = speeds.len() - below;
-        (len >= frames(self.cfg.min_s, self.fps)).then(|| self.shifted(start, start + len))
+        (len >= frames(self.cfg.min_s, self.fps))
+            .then(|| self.shifted(start, start + len, farthest(&away[..len])))
     }
 
     /// A burst of smoothed frames `[a, b)` as frames of the stream: back by the smoothing's delay,
-    /// not before the quiet frames.
-    fn shifted(&self, a: usize, b: usize) -> Cut {
+    /// not before the quiet frames; its apex `a + apex` (poses are not delayed) kept inside it.
+    fn shifted(&self, a: usize, b: usize, apex: usize) -> Cut {
         let lag = self.lag();
         let start = a.saturating_sub(lag).max(self.quiet_until.min(a));
+        let end = b.saturating_sub(lag).max(start + 1);
         Cut {
             start,
-            end: b.saturating_sub(lag).max(start + 1),
+            end,
+            apex: (a + apex).clamp(start, end - 1),
         }
     }
+}
+
+/// The index of the largest of `away` (the first of equals; 0 for none).
+fn farthest(away: &[f64]) -> usize {
+    let mut best = 0;
+    for (i, x) in away.iter().enumerate() {
+        if *x > away[best] {
+            best = i;
+        }
+    }
+    best
 }
 
 /// Every repetition of `clip` (frames from its first), and the rest level learned from it.
@@ -476,6 +561,60 @@ mod tests {
             let start = 30 + k * 60;
             assert!(c.start.abs_diff(start) <= 3, "{k}: {c:?}");
             assert!(c.end.abs_diff(start + 30) <= 3, "{k}: {c:?}");
+        }
+    }
+
+    /// One linear joint: still for `still` s, then `n` times a move out of `go` s (0.5 away,
+    /// its speed rising and falling), a hold of `hold` s there, the move back and a second's rest.
+    fn out_hold_back(fps: f64, still: f64, go: f64, hold: f64, n: usize) -> Vec<Sample> {
+        let at = |d: f64| [HOME[0] + d as f32, HOME[1], HOME[2]];
+        let ease = |u: f64| 0.5 - 0.5 * (std::f64::consts::PI * u).cos();
+        let m = (go * fps).round() as usize;
+        let mut v = vec![HOME; (still * fps).round() as usize];
+        for _ in 0..n {
+            v.extend((0..m).map(|i| at(0.5 * ease(i as f64 / m as f64))));
+            v.extend(std::iter::repeat_n(at(0.5), (hold * fps).round() as usize));
+            v.extend((0..m).map(|i| at(0.5 * (1.0 - ease(i as f64 / m as f64)))));
+            v.extend(std::iter::repeat_n(HOME, fps as usize));
+        }
+        v
+    }
+
+    #[test]
+    fn a_held_apex_is_one_repetition_and_its_apex() {
+        let fps = 30.0;
+        // Out in 0.6 s, held 0.8 s, back in 0.6 s: the hold is longer than the gap.
+        let f = out_hold_back(fps, 1.0, 0.6, 0.8, 2);
+        let cuts = run(&f, fps, SegmentConfig::default());
+        assert_eq!(cuts.len(), 2, "{cuts:?}");
+        for (k, c) in cuts.iter().enumerate() {
+            let start = 30 + k * 90;
+            assert!(c.start.abs_diff(start) <= 3, "{k}: {c:?}");
+            assert!(c.end.abs_diff(start + 60) <= 3, "{k}: {c:?}");
+            // The apex is the first frame out there (the hold is all as far).
+            assert!(c.apex.abs_diff(start + 18) <= 3, "{k}: {c:?}");
+        }
+        // Ending at any rest cuts the move out and the move back apart.
+        let any = SegmentConfig {
+            hold_ratio: 1.0,
+            ..SegmentConfig::default()
+        };
+        assert_eq!(run(&f, fps, any).len(), 4);
+        // A hold longer than hold_s ends the repetition away from its first pose.
+        let long = out_hold_back(fps, 1.0, 0.6, 2.5, 1);
+        let cuts = run(&long, fps, SegmentConfig::default());
+        assert_eq!(cuts.len(), 2, "{cuts:?}");
+        assert!(cuts[0].end.abs_diff(30 + 18) <= 3, "{cuts:?}");
+    }
+
+    #[test]
+    fn the_apex_of_a_stroke_out_and_back_is_its_turn() {
+        let fps = 30.0;
+        let cuts = run(&strokes(fps, 1.0, 1.0, 1.0, 2), fps, SegmentConfig::default());
+        assert_eq!(cuts.len(), 2, "{cuts:?}");
+        for (k, c) in cuts.iter().enumerate() {
+            // The circle's far point, halfway round.
+            assert!(c.apex.abs_diff(30 + k * 60 + 15) <= 2, "{k}: {c:?}");
         }
     }
 

@@ -58,15 +58,16 @@ fn watch_later(pack: &Path) -> Vec<(String, f64)> {
         .collect()
 }
 
-/// Each gesture of `later.csv` fires within 1 s of its repetition's end (later-truth.csv).
+/// Each gesture of `later.csv` fires during its repetition: from its start, 2 s before its end
+/// (later-truth.csv), to 1 s after.
 fn fires_on_later(pack: &Path) {
     let events = watch_later(pack);
-    for (label, t) in [("jump", 3.4667), ("punch", 7.9667)] {
+    for (label, end) in [("jump", 3.4667), ("punch", 7.9667)] {
         assert!(
             events
                 .iter()
-                .any(|(l, e)| l == label && (e - t).abs() <= 1.0),
-            "{label} at {t} s: {events:?}"
+                .any(|(l, e)| l == label && *e >= end - 2.0 && *e <= end + 1.0),
+            "{label} ending at {end} s: {events:?}"
         );
     }
 }
@@ -136,14 +137,10 @@ fn extend_adds_a_take_and_builds_from_both() {
     let (out, pack) = record(&dir, &[]);
     ok(&out);
     let plan = dir.join("plan.txt");
-    std::fs::write(
-        &plan,
-        "# more of the same, and a new gesture\njump 1\npunch 1\n",
-    )
-    .unwrap();
+    std::fs::write(&plan, "# one more of each\njump 1\npunch 1\n").unwrap();
     let out = bin()
         .args(["templates", "record", "--input"])
-        .arg(session())
+        .arg(bundled("record/later.csv"))
         .arg("--plan")
         .arg(&plan)
         .args(["--background", "3", "--extend"])
@@ -236,7 +233,9 @@ fn standard_input_is_live_with_prompts_a_countdown_and_a_bad_line_skipped() {
     let mut stdin = child.stdin.take().unwrap();
     let writer = std::thread::spawn(move || {
         for (i, l) in text.lines().enumerate() {
-            let line = if i == 100 { "not,a,frame" } else { l };
+            // In the walking after the repetitions: a frame lost inside one would change its
+            // example (this is the bad line's test, not the examples').
+            let line = if i == 450 { "not,a,frame" } else { l };
             if writeln!(stdin, "{line}").is_err() {
                 break;
             }
@@ -334,9 +333,10 @@ fn automatic_cuts_of_the_msrc12_user_protocol_heads() {
         cuts["cuts"].as_u64().unwrap(),
         cuts["hits"].as_u64().unwrap(),
     );
-    // One cut per example asked for at most (70 recordings, 2 each), most of them found.
+    // One cut per example asked for at most (70 recordings, 2 each), most of them found, and
+    // most of those around their truth point.
     assert!((100..=140).contains(&n), "{v}");
-    assert!(hits * 2 >= n, "{v}");
+    assert!(hits * 10 >= n * 7, "{v}");
     let f1 = v["macro"]["f1"].as_f64().unwrap();
-    assert!(f1 > 0.2, "{v}");
+    assert!(f1 > 0.5, "{v}");
 }

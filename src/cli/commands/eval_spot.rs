@@ -617,7 +617,15 @@ fn run_protocol(a: &EvalSpotArgs, p: Protocol) -> Result<u8, Error> {
         );
         let built = if a.cut == CutMode::Auto {
             let k = a.first.unwrap_or(1) as usize;
-            let (sources, c) = auto_sources(&f.train, &truth, k, &read, SegmentConfig::default())?;
+            let b = build_args(a, &f.train, a.first);
+            let (sources, c) = auto_sources(
+                &f.train,
+                &truth,
+                k,
+                &read,
+                SegmentConfig::default(),
+                (b.before, b.after),
+            )?;
             eprintln!(
                 "morphmatch: {}: {} automatic cuts, {} with a truth point in them or within {END_SLACK} s of their end; {} of {} recordings gave fewer than {k}",
                 f.name, c.cuts, c.hits, c.short, c.recordings
@@ -626,7 +634,7 @@ fn run_protocol(a: &EvalSpotArgs, p: Protocol) -> Result<u8, Error> {
             check.hits += c.hits;
             check.short += c.short;
             check.recordings += c.recordings;
-            build_from(&build_args(a, &f.train, a.first), sources)?.built
+            build_from(&b, sources)?.built
         } else {
             build_pack(&build_args(a, &f.train, a.first))?.built
         };

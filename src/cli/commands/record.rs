@@ -5,7 +5,8 @@
 //!
 //! # The session
 //!
-//! 1. A still moment ([`SegmentConfig::still_s`]): the rest level is learned.
+//! 1. A still moment ([`SegmentConfig::still_s`]): the rest level is learned (the first still
+//!    window: a person still moving is asked again to stand still).
 //! 2. Per gesture, in order: on a live stream a prompt and a countdown ([`RecordArgs::countdown`]
 //!    seconds of stream time, during which no repetition starts), then repetitions are cut until
 //!    its count is reached; each cut is reported on stderr as it is decided.
@@ -19,7 +20,8 @@
 //!
 //! - `take-N.csv`: the session's frames as read (after `--relative-to` and `--joints`), time in
 //!   seconds from its first frame;
-//! - `truth.csv`: one action point a repetition, at its cut's last frame (`file,time_s,label`);
+//! - `truth.csv`: one action point a repetition, at its cut's apex ([`Cut::apex`]: the pose
+//!   farthest from the repetition's first, `file,time_s,label`);
 //! - `cuts.csv`: the cuts as a manifest (`file,start_frame,end_frame,label`);
 //! - `background.csv`: each take's background stretch (`file,start_s,end_s`);
 //! - `README.txt`: the `templates build` command that rebuilds the pack from the folder.
@@ -29,8 +31,8 @@
 //!
 //! # The pack
 //!
-//! Each example is the `D` seconds up to its action point, `D` the median cut's duration
-//! ([`before_of`]); the thresholds are set on the takes as `templates build --truth` sets them
+//! The folder is built as `templates build --truth` builds, with its defaults: each example the
+//! second before its action point and a quarter after, the thresholds set on the takes
 //! (docs/design.md, "Templates"). The report, the separation table included, is `templates
 //! build`'s.
 
@@ -51,7 +53,7 @@ use crate::cli::EXIT_OK;
 use crate::error::Error;
 use crate::io::formats::csv::CsvReader;
 use crate::io::formats::{
-    open_stream, read_path, FormatError, Layout, MotionStream, ReadOptions, StreamFrame,
+    open_stream, FormatError, Layout, MotionStream, StreamFrame,
 };
 use crate::io::serial::{SerialConfig, SerialCounters, SerialLines};
 use crate::motion::Clip;
@@ -440,6 +442,8 @@ pub fn record(
                         seg.resume_at(from);
                     }
                     ticks = 0;
+                } else if live && i + 1 == (3.0 * a.still * fps).round() as usize {
+                    say(format!("still moving: stand still for {} s", a.still));
                 }
             }
             Phase::Gesture { g, from } => {
@@ -613,7 +617,7 @@ fn keep(dir: &Path, file: &str, take: &Take) -> Result<(), Error> {
     let truth: Vec<String> = take
         .cuts
         .iter()
-        .map(|(c, l)| format!("{file},{:.4},{l}", (c.end - 1) as f64 / fps))
+        .map(|(c, l)| format!("{file},{:.4},{l}", c.apex as f64 / fps))
         .collect();
     append(&dir.join("truth.csv"), "file,time_s,label", &truth)?;
     let cuts: Vec<String> = take
@@ -638,50 +642,8 @@ fn keep(dir: &Path, file: &str, take: &Take) -> Result<(), Error> {
     )
 }
 
-/// The seconds of each example before its action point: the median duration of `durations`
-/// (seconds), rounded to hundredths.
-pub fn before_of(durations: &[f64]) -> Option<f64> {
-    let mut d: Vec<f64> = durations
-        .iter()
-        .copied()
-        .filter(|x| x.is_finite())
-        .collect();
-    if d.is_empty() {
-        return None;
-    }
-    d.sort_by(f64::total_cmp);
-    Some((d[d.len() / 2] * 100.0).round() / 100.0)
-}
-
-/// The cut durations of `dir`'s `cuts.csv` (seconds, each take's frame rate from `fps_of`).
-fn durations(dir: &Path, fps_of: &dyn Fn(&str) -> Option<f64>) -> Result<Vec<f64>, Error> {
-    let path = dir.join("cuts.csv");
-    let name = path.display().to_string();
-    let text = fs::read_to_string(&path).map_err(|e| Error::new(e).context(name.clone()))?;
-    let mut out = Vec::new();
-    for (k, l) in text.lines().enumerate().skip(1) {
-        let f: Vec<&str> = l.split(',').collect();
-        let bad = || {
-            Error::new(format!(
-                "expected file,start_frame,end_frame,label, found {l:?}"
-            ))
-            .context(format!("{name}:{}:1", k + 1))
-        };
-        if f.len() != 4 {
-            return Err(bad());
-        }
-        let (s, e): (usize, usize) = (
-            f[1].parse().map_err(|_| bad())?,
-            f[2].parse().map_err(|_| bad())?,
-        );
-        let fps = fps_of(f[0]).ok_or_else(bad)?;
-        out.push(e.saturating_sub(s) as f64 / fps);
-    }
-    Ok(out)
-}
-
 /// `templates build`'s arguments for the folder `dir` and the pack `pack`.
-fn build_args(a: &RecordArgs, dir: &Path, pack: &Path, before: f64) -> Result<BuildArgs, Error> {
+fn build_args(a: &RecordArgs, dir: &Path, pack: &Path) -> Result<BuildArgs, Error> {
     #[derive(Parser)]
     struct Only {
         #[command(flatten)]
@@ -691,10 +653,6 @@ fn build_args(a: &RecordArgs, dir: &Path, pack: &Path, before: f64) -> Result<Bu
         "morphmatch".into(),
         "--truth".into(),
         dir.join("truth.csv").into_os_string(),
-        "--before".into(),
-        before.to_string().into(),
-        "--after".into(),
-        "0".into(),
         "-o".into(),
         pack.as_os_str().to_owned(),
         "-".into(),
@@ -749,30 +707,14 @@ pub fn run(a: &RecordArgs) -> Result<u8, Error> {
         take.cuts.len(),
         dir.display()
     );
-    // Every take's frame rate, for the cuts' durations.
     let takes = takes_in(&dir)?;
-    let mut rates = Vec::new();
-    for t in &takes {
-        let c = read_path(t, &ReadOptions::default()).map_err(Error::new)?;
-        rates.push((
-            t.file_name().map(|n| n.to_string_lossy().into_owned()),
-            c.fps(),
-        ));
-    }
-    let fps_of = |f: &str| {
-        rates
-            .iter()
-            .find(|(n, _)| n.as_deref() == Some(f))
-            .map(|r| r.1)
-    };
-    let before = before_of(&durations(&dir, &fps_of)?)
-        .ok_or_else(|| Error::new(format!("{}: no cut", dir.display())))?;
-    let b = build_args(a, &dir, &pack, before)?;
+    let b = build_args(a, &dir, &pack)?;
     let readme = format!(
         "Examples recorded by `morphmatch templates record` ({} takes).\n\
-         Each action point is a repetition's last frame; each example the {before} s up to it\n\
-         (the median repetition). Rebuild the pack from this folder with:\n\n  \
-         morphmatch templates build --truth truth.csv --before {before} --after 0 {} -o PACK\n",
+         Each action point is a repetition's apex, its pose farthest from its first; each\n\
+         example the second before it and a quarter after. Rebuild the pack from this folder\n\
+         with:\n\n  \
+         morphmatch templates build --truth truth.csv {} -o PACK\n",
         takes.len(),
         takes
             .iter()
@@ -806,8 +748,9 @@ pub const END_SLACK: f64 = 0.3;
 /// `files`, its stretch up to halfway between its `k`-th and `(k + 1)`-th truth point (the
 /// user-dependent protocol's head, [`crate::spotting::decide::cut_after`]), its first `k`
 /// repetitions cut by the segmenter with `cfg`, labelled with the file's truth label; each
-/// example the median cut's duration up to the cut's last frame, as `templates record` builds.
-/// Truth is used only to end each head and to name its gesture, and for the check.
+/// example `[apex - before, apex + after]` around its cut's apex, as `templates record` builds
+/// with `templates build`'s defaults. Truth is used only to end each head and to name its
+/// gesture, and for the check.
 ///
 /// # Errors
 /// Reading a file, or a head too short for the still moment.
@@ -817,6 +760,7 @@ pub fn auto_sources(
     k: usize,
     read: &ReadArgs,
     cfg: SegmentConfig,
+    (before, after): (f64, f64),
 ) -> Result<(crate::cli::commands::templates::Sources, CutCheck), Error> {
     use crate::spotting::build::{cut_around, Example};
     use crate::spotting::calibrate::Recording;
@@ -865,17 +809,12 @@ pub fn auto_sources(
         }
         heads.push((base, head, times[0].1.clone(), cuts));
     }
-    let durations: Vec<f64> = heads
-        .iter()
-        .flat_map(|(_, h, _, cuts)| cuts.iter().map(|c| h.time(c.end - 1) - h.time(c.start)))
-        .collect();
-    let before = before_of(&durations).unwrap_or(1.0);
     let mut sources = crate::cli::commands::templates::Sources::default();
     for (base, head, label, cuts) in heads {
         let t0 = head.time(0);
         for c in &cuts {
-            let t = head.time(c.end - 1) - t0;
-            let Some((s, e)) = cut_around(&head, t, before, 0.0) else {
+            let t = head.time(c.apex) - t0;
+            let Some((s, e)) = cut_around(&head, t, before, after) else {
                 continue;
             };
             sources.examples.push(Example {

@@ -143,12 +143,32 @@ pub struct Example {
 /// The frames `[start, end)` of `clip` whose time since its first frame lies within
 /// `[t - before, t + after]`; `None` when fewer than two frames do.
 pub fn cut_around(clip: &Clip, t: f64, before: f64, after: f64) -> Option<(usize, usize)> {
+    cut_example(clip, t, None, before, after)
+}
+
+/// [`cut_around`], starting no earlier than `start` seconds (where the repetition starts, when
+/// known), and still at least 2 frames.
+pub fn cut_example(
+    clip: &Clip,
+    t: f64,
+    start: Option<f64>,
+    before: f64,
+    after: f64,
+) -> Option<(usize, usize)> {
     let t0 = clip.time(0);
     let n = clip.frame_count();
     let rel = |i: usize| clip.time(i) - t0;
-    let start = (0..n).find(|&i| rel(i) >= t - before)?;
-    let end = (start..n).find(|&i| rel(i) > t + after).unwrap_or(n);
-    (end >= start + 2).then_some((start, end))
+    let first = (0..n).find(|&i| rel(i) >= t - before)?;
+    let end = (first..n).find(|&i| rel(i) > t + after).unwrap_or(n);
+    // The repetition's first frame (its time written to a tenth of a millisecond).
+    let from = start.map_or(first, |s| {
+        (first..n)
+            .find(|&i| rel(i) >= s - 5e-5)
+            .unwrap_or(n)
+            .max(first)
+    });
+    let first = from.min(end.saturating_sub(2)).max(first);
+    (end >= first + 2).then_some((first, end))
 }
 
 /// Per-frame labels (one a frame, in order) as runs `(start, end, label)`, end exclusive; runs
@@ -806,6 +826,10 @@ mod tests {
         assert_eq!(cut_around(&c, 0.5, 0.2, 0.1), Some((3, 7)));
         assert_eq!(cut_around(&c, 0.1, 1.0, 0.0), Some((0, 2)));
         assert_eq!(cut_around(&c, 5.0, 0.1, 0.1), None);
+        // A known start cuts the second before the point short, down to two frames.
+        assert_eq!(cut_example(&c, 0.5, Some(0.4), 1.0, 0.1), Some((4, 7)));
+        assert_eq!(cut_example(&c, 0.5, Some(0.6), 1.0, 0.1), Some((5, 7)));
+        assert_eq!(cut_example(&c, 0.5, Some(0.0), 0.2, 0.1), Some((3, 7)));
     }
 
     #[test]

@@ -199,6 +199,7 @@ mod tests {
             file: file.into(),
             time_s: 1.0,
             label: label.into(),
+            start_s: None,
         }
     }
 

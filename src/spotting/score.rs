@@ -24,14 +24,18 @@ pub struct TruthPoint {
     pub time_s: f64,
     /// The label.
     pub label: String,
+    /// Where the repetition starts, when known (seconds, at most `time_s`): an example cut
+    /// around the point starts no earlier.
+    pub start_s: Option<f64>,
 }
 
-/// Parse truth text `file,time_s,label` (a header line starting `file`, blank lines and `#`
-/// comments are skipped; CRLF is fine); `name` names it in errors.
+/// Parse truth text `file,time_s,label[,start_s]` (a header line starting `file`, blank lines
+/// and `#` comments are skipped; CRLF is fine); `name` names it in errors. The optional fourth
+/// field is where the repetition starts (`templates record` writes it).
 ///
 /// # Errors
-/// `NAME:LINE:COLUMN: expected ..., found ...` at the first malformed line: not three fields,
-/// or a time that is not a number of seconds >= 0.
+/// `NAME:LINE:COLUMN: expected ..., found ...` at the first malformed line: not three or four
+/// fields, a time that is not a number of seconds >= 0, or a start after the time.
 pub fn parse_truth(text: &str, name: &str) -> Result<Vec<TruthPoint>, Error> {
     let mut out = Vec::new();
     for (k, line) in text.lines().enumerate() {
@@ -44,8 +48,11 @@ pub fn parse_truth(text: &str, name: &str) -> Result<Vec<TruthPoint>, Error> {
             Error::new(format!("expected {what}, found {l:?}"))
                 .context(format!("{name}:{}:{col}", k + 1))
         };
-        if f.len() != 3 {
-            return Err(at(1, "3 fields: file,time_s,label"));
+        if !(3..=4).contains(&f.len()) {
+            return Err(at(
+                1,
+                "3 fields, file,time_s,label (and optionally start_s)",
+            ));
         }
         let time_s: f64 = f[1]
             .trim()
@@ -53,10 +60,26 @@ pub fn parse_truth(text: &str, name: &str) -> Result<Vec<TruthPoint>, Error> {
             .ok()
             .filter(|t: &f64| t.is_finite() && *t >= 0.0)
             .ok_or_else(|| at(f[0].len() + 2, "a time in seconds >= 0"))?;
+        let start_s = match f.get(3) {
+            None => None,
+            Some(x) => Some(
+                x.trim()
+                    .parse()
+                    .ok()
+                    .filter(|s: &f64| s.is_finite() && *s >= 0.0 && *s <= time_s)
+                    .ok_or_else(|| {
+                        at(
+                            f[0].len() + f[1].len() + f[2].len() + 4,
+                            "a start in seconds >= 0 and at most time_s",
+                        )
+                    })?,
+            ),
+        };
         out.push(TruthPoint {
             file: f[0].trim().to_string(),
             time_s,
             label: f[2].trim().to_string(),
+            start_s,
         });
     }
     Ok(out)

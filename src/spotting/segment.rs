@@ -373,7 +373,10 @@ impl Segmenter {
             State::Resting => {
                 let level = self.rest.map_or(0.0, |r| r.level);
                 if smooth > level && i >= self.quiet_until {
-                    let home = self.poses.front().map_or_else(|| joints.to_vec(), Vec::clone);
+                    let home = self
+                        .poses
+                        .front()
+                        .map_or_else(|| joints.to_vec(), Vec::clone);
                     let away = displacement(&home, joints, kinds);
                     self.state = State::Moving {
                         start: i,
@@ -610,7 +613,11 @@ mod tests {
     #[test]
     fn the_apex_of_a_stroke_out_and_back_is_its_turn() {
         let fps = 30.0;
-        let cuts = run(&strokes(fps, 1.0, 1.0, 1.0, 2), fps, SegmentConfig::default());
+        let cuts = run(
+            &strokes(fps, 1.0, 1.0, 1.0, 2),
+            fps,
+            SegmentConfig::default(),
+        );
         assert_eq!(cuts.len(), 2, "{cuts:?}");
         for (k, c) in cuts.iter().enumerate() {
             // The circle's far point, halfway round.

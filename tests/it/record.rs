@@ -102,6 +102,17 @@ fn a_scripted_session_is_cut_kept_and_built_and_the_folder_rebuilds_it() {
     }
     let truth = std::fs::read_to_string(keep.join("truth.csv")).unwrap();
     assert_eq!(truth.lines().count(), 5, "{truth}");
+    // Each action point is its repetition's apex, inside its cut, with the cut's start.
+    for (t, r) in truth.lines().skip(1).zip(&rows) {
+        let f: Vec<f64> = t
+            .split(',')
+            .skip(1)
+            .filter_map(|x| x.parse().ok())
+            .collect();
+        let (s, e): (f64, f64) = (r[1].parse().unwrap(), r[2].parse().unwrap());
+        assert!(f.len() == 2 && (f[1] - s / 30.0).abs() < 1e-3, "{t} {r:?}");
+        assert!(f[0] >= s / 30.0 && f[0] < e / 30.0, "{t} {r:?}");
+    }
     let background = std::fs::read_to_string(keep.join("background.csv")).unwrap();
     assert!(background.contains("take-1.csv,"), "{background}");
     // README.txt's command rebuilds the same pack from the folder.

@@ -77,8 +77,20 @@ fn truth_errors_name_the_line() {
     let e = parse_truth("f.csv,1.0\n", "t.csv").unwrap_err();
     assert_eq!(
         e.to_string(),
-        "t.csv:1:1: expected 3 fields: file,time_s,label, found \"f.csv,1.0\""
+        "t.csv:1:1: expected 3 fields, file,time_s,label (and optionally start_s), found \"f.csv,1.0\""
     );
+    // The optional start of the repetition: at most the point's time.
+    let e = parse_truth("f.csv,1.0,a,1.5\n", "t.csv").unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "t.csv:1:13: expected a start in seconds >= 0 and at most time_s, found \"f.csv,1.0,a,1.5\""
+    );
+    let t = parse_truth(
+        "file,time_s,label,start_s\nf.csv,1.0,a,0.25\ng.csv,2,b\n",
+        "t.csv",
+    )
+    .unwrap();
+    assert_eq!((t[0].start_s, t[1].start_s), (Some(0.25), None));
     assert!(parse_truth("f.csv,-1,a\n", "t.csv").is_err());
     // Header, blank lines, comments and CRLF are fine.
     let t = parse_truth(

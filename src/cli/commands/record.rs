@@ -21,7 +21,7 @@
 //! - `take-N.csv`: the session's frames as read (after `--relative-to` and `--joints`), time in
 //!   seconds from its first frame;
 //! - `truth.csv`: one action point a repetition, at its cut's apex ([`Cut::apex`]: the pose
-//!   farthest from the repetition's first, `file,time_s,label`);
+//!   farthest from the repetition's first), and the cut's start (`file,time_s,label,start_s`);
 //! - `cuts.csv`: the cuts as a manifest (`file,start_frame,end_frame,label`);
 //! - `background.csv`: each take's background stretch (`file,start_s,end_s`);
 //! - `README.txt`: the `templates build` command that rebuilds the pack from the folder.
@@ -32,7 +32,8 @@
 //! # The pack
 //!
 //! The folder is built as `templates build --truth` builds, with its defaults: each example the
-//! second before its action point and a quarter after, the thresholds set on the takes
+//! second before its action point and a quarter after, from no earlier than its cut's start
+//! (never the rest before the repetition), the thresholds set on the takes
 //! (docs/design.md, "Templates"). The report, the separation table included, is `templates
 //! build`'s.
 
@@ -52,9 +53,7 @@ use crate::cli::commands::templates::{run_build, BuildArgs};
 use crate::cli::EXIT_OK;
 use crate::error::Error;
 use crate::io::formats::csv::CsvReader;
-use crate::io::formats::{
-    open_stream, FormatError, Layout, MotionStream, StreamFrame,
-};
+use crate::io::formats::{open_stream, FormatError, Layout, MotionStream, StreamFrame};
 use crate::io::serial::{SerialConfig, SerialCounters, SerialLines};
 use crate::motion::Clip;
 use crate::spotting::segment::{Cut, SegmentConfig, Segmenter};
@@ -617,9 +616,15 @@ fn keep(dir: &Path, file: &str, take: &Take) -> Result<(), Error> {
     let truth: Vec<String> = take
         .cuts
         .iter()
-        .map(|(c, l)| format!("{file},{:.4},{l}", c.apex as f64 / fps))
+        .map(|(c, l)| {
+            format!(
+                "{file},{:.4},{l},{:.4}",
+                c.apex as f64 / fps,
+                c.start as f64 / fps
+            )
+        })
         .collect();
-    append(&dir.join("truth.csv"), "file,time_s,label", &truth)?;
+    append(&dir.join("truth.csv"), "file,time_s,label,start_s", &truth)?;
     let cuts: Vec<String> = take
         .cuts
         .iter()
@@ -712,8 +717,8 @@ pub fn run(a: &RecordArgs) -> Result<u8, Error> {
     let readme = format!(
         "Examples recorded by `morphmatch templates record` ({} takes).\n\
          Each action point is a repetition's apex, its pose farthest from its first; each\n\
-         example the second before it and a quarter after. Rebuild the pack from this folder\n\
-         with:\n\n  \
+         example the second before it (from the repetition's start at the earliest) and a\n\
+         quarter after. Rebuild the pack from this folder with:\n\n  \
          morphmatch templates build --truth truth.csv {} -o PACK\n",
         takes.len(),
         takes
@@ -748,8 +753,8 @@ pub const END_SLACK: f64 = 0.3;
 /// `files`, its stretch up to halfway between its `k`-th and `(k + 1)`-th truth point (the
 /// user-dependent protocol's head, [`crate::spotting::decide::cut_after`]), its first `k`
 /// repetitions cut by the segmenter with `cfg`, labelled with the file's truth label; each
-/// example `[apex - before, apex + after]` around its cut's apex, as `templates record` builds
-/// with `templates build`'s defaults. Truth is used only to end each head and to name its
+/// example `[apex - before, apex + after]` around its cut's apex, from no earlier than the cut's
+/// start, as `templates record` builds with `templates build`'s defaults. Truth is used only to end each head and to name its
 /// gesture, and for the check.
 ///
 /// # Errors
@@ -762,7 +767,7 @@ pub fn auto_sources(
     cfg: SegmentConfig,
     (before, after): (f64, f64),
 ) -> Result<(crate::cli::commands::templates::Sources, CutCheck), Error> {
-    use crate::spotting::build::{cut_around, Example};
+    use crate::spotting::build::{cut_example, Example};
     use crate::spotting::calibrate::Recording;
     use crate::spotting::decide::cut_after;
     use crate::spotting::score::TruthPoint;
@@ -814,7 +819,8 @@ pub fn auto_sources(
         let t0 = head.time(0);
         for c in &cuts {
             let t = head.time(c.apex) - t0;
-            let Some((s, e)) = cut_around(&head, t, before, after) else {
+            let from = head.time(c.start) - t0;
+            let Some((s, e)) = cut_example(&head, t, Some(from), before, after) else {
                 continue;
             };
             sources.examples.push(Example {
@@ -829,6 +835,7 @@ pub fn auto_sources(
                 file: base.clone(),
                 time_s: t,
                 label: label.clone(),
+                start_s: Some(from),
             });
         }
         sources.recordings.push(Recording {

@@ -24,7 +24,7 @@ use crate::io::manifest;
 use crate::json;
 use crate::motion::weights::{self, Weighting};
 use crate::spotting::build::{
-    build, cut_around, emit_with, kind_name, label_runs, Built, Calibration, Example, Settings,
+    build, cut_example, emit_with, kind_name, label_runs, Built, Calibration, Example, Settings,
     TemplateReport, LINEAR_EPSILON, LINEAR_LAMBDA, MAX_TEMPLATES,
 };
 use crate::spotting::calibrate::Recording;
@@ -55,11 +55,13 @@ pub struct BuildArgs {
     #[arg(long, value_name = "MANIFEST")]
     pub manifest: Option<PathBuf>,
 
-    /// Action points: a CSV of `file,time_s,label` (as MSRC-12's truth.csv).
+    /// Action points: a CSV of `file,time_s,label` (as MSRC-12's truth.csv), optionally
+    /// `file,time_s,label,start_s`.
     ///
     /// `file` is matched against the file name of each recording among FILES; `time_s` counts
     /// seconds from the recording's first frame. Each point gives the example
-    /// [time - before, time + after].
+    /// [time - before, time + after], starting no earlier than `start_s` where given (the
+    /// repetition's start: `templates record` writes it).
     #[arg(long, value_name = "TRUTH", requires = "files")]
     pub truth: Option<PathBuf>,
 
@@ -324,7 +326,7 @@ pub fn examples(a: &BuildArgs) -> Result<Sources, Error> {
             points.truncate(k);
         }
         for p in points {
-            let Some((s, e)) = cut_around(&clip, p.time_s, a.before, a.after) else {
+            let Some((s, e)) = cut_example(&clip, p.time_s, p.start_s, a.before, a.after) else {
                 eprintln!(
                     "morphmatch: {}: action point at {:.3} s is outside the recording; skipped",
                     f.display(),

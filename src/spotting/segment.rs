@@ -28,9 +28,10 @@
 //! distance from it so far, the person is holding the gesture's apex (the return is still to
 //! come) and the burst goes on, for at most [`SegmentConfig::hold_s`] of stillness (a gesture
 //! that ends elsewhere, a step or a turn, ends too). A burst shorter than
-//! [`SegmentConfig::min_s`] is dropped (a twitch). A burst that reaches [`SegmentConfig::max_s`] without a rest (repetitions
-//! performed back to back) is cut at its slowest moment, the least smoothed speed at least
-//! `min_s` from either end, and the rest goes on as the next burst.
+//! [`SegmentConfig::min_s`] is dropped (a twitch). A burst that reaches [`SegmentConfig::max_s`]
+//! ends at a rest, held pose or not; without a rest (repetitions performed back to back) it is
+//! cut at its slowest moment, the least smoothed speed at least `min_s` from either end, and the
+//! rest goes on as the next burst.
 //!
 //! # The apex
 //!
@@ -82,8 +83,8 @@ pub struct SegmentConfig {
 impl Default for SegmentConfig {
     /// A second still, a fifth of a second of smoothing, 0.3 s of gap, rest level 4 spreads or 2x
     /// the still median, a repetition back at least halfway to its first pose before it ends
-    /// (or still for 0.8 s), repetitions from 0.4 to 4 s (a hand gesture's stroke and return; MSRC-12's
-    /// gestures take 1 to 3 s).
+    /// (or still for 0.8 s), repetitions from 0.4 to 4 s (a hand gesture's stroke and return;
+    /// MSRC-12's gestures take 1 to 3 s).
     fn default() -> Self {
         SegmentConfig {
             still_s: 1.0,
@@ -308,9 +309,16 @@ impl Segmenter {
     pub fn push(&mut self, joints: &[Sample], kinds: &[JointKind]) -> Option<Cut> {
         if joints.iter().all(|s| s.iter().all(|&x| x == 0.0)) {
             // No reading (a Kinect that has not found the skeleton sends zeros): not motion, not
-            // rest; the speed starts again from the next reading.
+            // rest; the speed starts again from the next reading. A burst under way holds its
+            // last values over it, so that its frames stay the stream's.
             self.prev = None;
             self.index += 1;
+            if let State::Moving { speeds, away, .. } = &mut self.state {
+                if let (Some(&v), Some(&d)) = (speeds.last(), away.last()) {
+                    speeds.push(v);
+                    away.push(d);
+                }
+            }
             return None;
         }
         let has_speed = self.prev.is_some();
@@ -681,6 +689,22 @@ mod tests {
         let cuts = run(&f, fps, SegmentConfig::default());
         assert_eq!(cuts.len(), 2, "{cuts:?}");
         assert!(cuts[0].start.abs_diff(15 + 30) <= 3, "{cuts:?}");
+    }
+
+    #[test]
+    fn no_reading_inside_a_repetition_keeps_its_frames() {
+        let fps = 30.0;
+        let mut f = strokes(fps, 1.0, 1.0, 1.0, 2);
+        let clean = run(&f, fps, SegmentConfig::default());
+        // Three frames of no reading in the middle of the second stroke.
+        for x in &mut f[100..103] {
+            *x = [0.0; 3];
+        }
+        let gappy = run(&f, fps, SegmentConfig::default());
+        assert_eq!(gappy.len(), 2, "{gappy:?}");
+        assert_eq!(gappy[0], clean[0]);
+        assert!(gappy[1].end.abs_diff(clean[1].end) <= 1, "{gappy:?} {clean:?}");
+        assert!(gappy[1].start.abs_diff(clean[1].start) <= 1, "{gappy:?} {clean:?}");
     }
 
     #[test]

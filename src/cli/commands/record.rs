@@ -754,8 +754,8 @@ pub const END_SLACK: f64 = 0.3;
 /// user-dependent protocol's head, [`crate::spotting::decide::cut_after`]), its first `k`
 /// repetitions cut by the segmenter with `cfg`, labelled with the file's truth label; each
 /// example `[apex - before, apex + after]` around its cut's apex, from no earlier than the cut's
-/// start, as `templates record` builds with `templates build`'s defaults. Truth is used only to end each head and to name its
-/// gesture, and for the check.
+/// start, as `templates record` builds with `templates build`'s defaults. Truth is used only to
+/// end each head and to name its gesture, and for the check.
 ///
 /// # Errors
 /// Reading a file, or a head too short for the still moment.

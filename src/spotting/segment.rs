@@ -703,8 +703,14 @@ mod tests {
         let gappy = run(&f, fps, SegmentConfig::default());
         assert_eq!(gappy.len(), 2, "{gappy:?}");
         assert_eq!(gappy[0], clean[0]);
-        assert!(gappy[1].end.abs_diff(clean[1].end) <= 1, "{gappy:?} {clean:?}");
-        assert!(gappy[1].start.abs_diff(clean[1].start) <= 1, "{gappy:?} {clean:?}");
+        assert!(
+            gappy[1].end.abs_diff(clean[1].end) <= 1,
+            "{gappy:?} {clean:?}"
+        );
+        assert!(
+            gappy[1].start.abs_diff(clean[1].start) <= 1,
+            "{gappy:?} {clean:?}"
+        );
     }
 
     #[test]

@@ -7,7 +7,7 @@
 //!
 //! An [`Example`] is a labelled clip: a manifest segment ([`crate::io::manifest`]), or a cut
 //! `[t - before, t + after]` around an action point of a truth file ([`crate::spotting::score::read_truth`],
-//! [`cut_around`]; `t` counts seconds from the recording's first frame, as
+//! [`cut_example`]; `t` counts seconds from the recording's first frame, as
 //! `../shared/data/msrc12/truth.csv`). Angle joints are unwrapped, then each example gets the
 //! core's batch Douglas-Peucker features at its native frame rate, `t` normalised over the
 //! example ([`MotionFeatures::of`]).
@@ -141,13 +141,9 @@ pub struct Example {
 }
 
 /// The frames `[start, end)` of `clip` whose time since its first frame lies within
-/// `[t - before, t + after]`; `None` when fewer than two frames do.
-pub fn cut_around(clip: &Clip, t: f64, before: f64, after: f64) -> Option<(usize, usize)> {
-    cut_example(clip, t, None, before, after)
-}
-
-/// [`cut_around`], starting no earlier than `start` seconds (where the repetition starts, when
-/// known), and still at least 2 frames.
+/// `[t - before, t + after]`, starting no earlier than `start` seconds where given (where the
+/// repetition starts, when known) but still at least 2 frames; `None` when fewer than two frames
+/// do.
 pub fn cut_example(
     clip: &Clip,
     t: f64,
@@ -162,10 +158,7 @@ pub fn cut_example(
     let end = (first..n).find(|&i| rel(i) > t + after).unwrap_or(n);
     // The repetition's first frame (its time written to a tenth of a millisecond).
     let from = start.map_or(first, |s| {
-        (first..n)
-            .find(|&i| rel(i) >= s - 5e-5)
-            .unwrap_or(n)
-            .max(first)
+        (first..n).find(|&i| rel(i) >= s - 5e-5).unwrap_or(n)
     });
     let first = from.min(end.saturating_sub(2)).max(first);
     (end >= first + 2).then_some((first, end))
@@ -823,9 +816,9 @@ mod tests {
             10.0,
         )
         .unwrap();
-        assert_eq!(cut_around(&c, 0.5, 0.2, 0.1), Some((3, 7)));
-        assert_eq!(cut_around(&c, 0.1, 1.0, 0.0), Some((0, 2)));
-        assert_eq!(cut_around(&c, 5.0, 0.1, 0.1), None);
+        assert_eq!(cut_example(&c, 0.5, None, 0.2, 0.1), Some((3, 7)));
+        assert_eq!(cut_example(&c, 0.1, None, 1.0, 0.0), Some((0, 2)));
+        assert_eq!(cut_example(&c, 5.0, None, 0.1, 0.1), None);
         // A known start cuts the second before the point short, down to two frames.
         assert_eq!(cut_example(&c, 0.5, Some(0.4), 1.0, 0.1), Some((4, 7)));
         assert_eq!(cut_example(&c, 0.5, Some(0.6), 1.0, 0.1), Some((5, 7)));

@@ -199,12 +199,13 @@ enum State {
     /// At rest.
     Resting,
     /// In a burst since frame `start`: the smoothed speeds from `start` on, each frame's
-    /// distance from the pose it started from, and how many frames at the end are at or under
-    /// the level.
+    /// distance from the pose it started from and the largest of them, and how many frames at
+    /// the end are at or under the level.
     Moving {
         start: usize,
         speeds: Vec<f64>,
         away: Vec<f64>,
+        peak: f64,
         below: usize,
         home: Vec<Sample>,
     },
@@ -390,6 +391,7 @@ impl Segmenter {
                         start: i,
                         speeds: vec![smooth],
                         away: vec![away],
+                        peak: away,
                         below: 0,
                         home,
                     };
@@ -400,6 +402,7 @@ impl Segmenter {
                 start,
                 speeds,
                 away,
+                peak,
                 below,
                 home,
             } => {
@@ -407,8 +410,8 @@ impl Segmenter {
                 speeds.push(smooth);
                 let now = displacement(home, joints, kinds);
                 away.push(now);
-                let peak = away.iter().copied().fold(0.0, f64::max);
-                let back = now <= self.cfg.hold_ratio * peak;
+                *peak = peak.max(now);
+                let back = now <= self.cfg.hold_ratio * *peak;
                 if smooth > level {
                     *below = 0;
                 } else {
@@ -443,6 +446,7 @@ impl Segmenter {
                     *start += split;
                     speeds.drain(..split);
                     away.drain(..split);
+                    *peak = away.iter().copied().fold(0.0, f64::max);
                     return Some(self.shifted(a, b, apex));
                 }
                 None

@@ -17,7 +17,16 @@
 //! [`SegmentConfig::rest_sds`] and `r` = [`SegmentConfig::rest_ratio`], so that sensor noise (a
 //! Kinect's jitter), a living body's sway and the jump of a skeleton first found do not count as
 //! motion. The still moment is the first window of that length with no speed above the level
-//! learned from it: a person still moving when the stream starts is waited for.
+//! learned from it: a person still moving when the stream starts is waited for. At rest, a later
+//! window of that length that is quieter (a lower level learned from it, none of its speeds above
+//! it) lowers the level: a person who settles after the start, or a skeleton that steadies once
+//! found. A window of repeated frames (no speed at all: a frozen feed) does not.
+//!
+//! # Repetitions
+//!
+//! A gesture's cuts are its repetitions ([`Repetitions`]) only if each reaches, in pose, at least
+//! [`SegmentConfig::reach_ratio`] of the largest among them ([`Cut::reach`]): a smaller movement is
+//! a fidget or a sway, dropped even when it came first.
 //!
 //! # Bursts
 //!
@@ -44,8 +53,8 @@
 //! Pure: no I/O, no clock; frames are pushed one at a time with their joints' kinds
 //! ([`Segmenter::push`]) and a cut comes back when it is decided. Non-finite samples count as no
 //! motion. Memory: the current burst's smoothed speeds and distances from its first pose (at
-//! most `max_s` of each), its first pose, the poses over the smoothing's delay and the
-//! smoothing window.
+//! most `max_s` of each), its first pose, the poses over the smoothing's delay, the
+//! smoothing window and the rest under way (at most `still_s`).
 
 use std::collections::VecDeque;
 
@@ -78,6 +87,9 @@ pub struct SegmentConfig {
     pub min_s: f64,
     /// Longest repetition (seconds); longer bursts are cut at their slowest moment.
     pub max_s: f64,
+    /// A gesture's repetition reaches at least this fraction of the largest reach among its
+    /// repetitions ([`Repetitions`]).
+    pub reach_ratio: f64,
 }
 
 impl Default for SegmentConfig {
@@ -96,6 +108,7 @@ impl Default for SegmentConfig {
             hold_s: 0.8,
             min_s: 0.4,
             max_s: 4.0,
+            reach_ratio: 0.5,
         }
     }
 }
@@ -117,6 +130,7 @@ impl SegmentConfig {
             ("hold", self.hold_s, false),
             ("min duration", self.min_s, false),
             ("max duration", self.max_s, true),
+            ("reach ratio", self.reach_ratio, false),
         ];
         for (name, v, positive) in all {
             if !v.is_finite() || v < 0.0 || (positive && v == 0.0) {
@@ -141,7 +155,7 @@ impl SegmentConfig {
 }
 
 /// A repetition: frames `[start, end)` of the stream (pushed frames, counted from 0).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cut {
     /// First frame.
     pub start: usize,
@@ -150,6 +164,9 @@ pub struct Cut {
     /// Its apex, the action point: the frame farthest in pose from its first frame (within
     /// `[start, end)`).
     pub apex: usize,
+    /// How far the apex is from the first frame: the distance between their poses (the
+    /// speed's, in the data's units), the repetition's size.
+    pub reach: f64,
 }
 
 /// The still moment's speed.
@@ -226,6 +243,8 @@ pub struct Segmenter {
     rest: Option<Rest>,
     /// Frames before this one start no burst ([`Segmenter::resume_at`]).
     quiet_until: usize,
+    /// The smoothed speeds of the rest under way, up to the still moment's length.
+    calm: VecDeque<f64>,
 }
 
 /// Frames in `s` seconds at `fps`, at least 1.
@@ -274,6 +293,7 @@ impl Segmenter {
             state: State::Learning(VecDeque::new()),
             rest: None,
             quiet_until: 0,
+            calm: VecDeque::new(),
         })
     }
 
@@ -381,6 +401,23 @@ impl Segmenter {
             }
             State::Resting => {
                 let level = self.rest.map_or(0.0, |r| r.level);
+                // A quieter still moment lowers the level (a person who settles after the
+                // stream's start); repeated frames (a frozen feed, no speed at all) do not.
+                if smooth > level {
+                    self.calm.clear();
+                } else {
+                    self.calm.push_back(smooth);
+                    if self.calm.len() >= still {
+                        self.calm.pop_front();
+                        let r = Rest::of(self.calm.make_contiguous(), &self.cfg);
+                        if r.level < level
+                            && r.median > 0.0
+                            && self.calm.iter().all(|&x| x <= r.level)
+                        {
+                            self.rest = Some(r);
+                        }
+                    }
+                }
                 if smooth > level && i >= self.quiet_until {
                     let home = self
                         .poses
@@ -430,8 +467,9 @@ impl Segmenter {
                     let len = speeds.len() - *below;
                     let (a, b) = (*start, *start + len);
                     let apex = farthest(&away[..len]);
+                    let reach = away.get(apex).copied().unwrap_or(0.0);
                     self.state = State::Resting;
-                    let cut = self.shifted(a, b, apex);
+                    let cut = self.shifted(a, b, apex, reach);
                     return (len >= min).then_some(cut);
                 }
                 if speeds.len() >= max {
@@ -443,11 +481,12 @@ impl Segmenter {
                         .unwrap_or(speeds.len() / 2);
                     let (a, b) = (*start, *start + split);
                     let apex = farthest(&away[..split]);
+                    let reach = away.get(apex).copied().unwrap_or(0.0);
                     *start += split;
                     speeds.drain(..split);
                     away.drain(..split);
                     *peak = away.iter().copied().fold(0.0, f64::max);
-                    return Some(self.shifted(a, b, apex));
+                    return Some(self.shifted(a, b, apex, reach));
                 }
                 None
             }
@@ -467,13 +506,15 @@ impl Segmenter {
             return None;
         };
         let len = speeds.len() - below;
+        let apex = farthest(&away[..len]);
+        let reach = away.get(apex).copied().unwrap_or(0.0);
         (len >= frames(self.cfg.min_s, self.fps))
-            .then(|| self.shifted(start, start + len, farthest(&away[..len])))
+            .then(|| self.shifted(start, start + len, apex, reach))
     }
 
     /// A burst of smoothed frames `[a, b)` as frames of the stream: back by the smoothing's delay,
     /// not before the quiet frames; its apex `a + apex` (poses are not delayed) kept inside it.
-    fn shifted(&self, a: usize, b: usize, apex: usize) -> Cut {
+    fn shifted(&self, a: usize, b: usize, apex: usize, reach: f64) -> Cut {
         let lag = self.lag();
         let start = a.saturating_sub(lag).max(self.quiet_until.min(a));
         let end = b.saturating_sub(lag).max(start + 1);
@@ -481,7 +522,50 @@ impl Segmenter {
             start,
             end,
             apex: (a + apex).clamp(start, end - 1),
+            reach,
         }
+    }
+}
+
+/// One gesture's repetitions as they are cut: a cut that reaches less than
+/// [`SegmentConfig::reach_ratio`] of the largest reach among them ([`Cut::reach`]) is a twitch, a
+/// sway or a fidget, not a repetition, and is dropped, even when it came first.
+#[derive(Debug, Clone, Default)]
+pub struct Repetitions {
+    ratio: f64,
+    kept: Vec<Cut>,
+}
+
+impl Repetitions {
+    /// None yet, with `cfg`'s reach ratio.
+    pub fn new(cfg: &SegmentConfig) -> Self {
+        Repetitions {
+            ratio: cfg.reach_ratio,
+            kept: Vec::new(),
+        }
+    }
+
+    /// Take the next cut; the cuts that are not repetitions after it (`c` itself, or earlier
+    /// ones that it outreaches), in their order.
+    pub fn offer(&mut self, c: Cut) -> Vec<Cut> {
+        let top = self.kept.iter().map(|k| k.reach).fold(c.reach, f64::max);
+        // A non-finite reach is no repetition.
+        let big = |k: &Cut| k.reach >= self.ratio * top;
+        let mut dropped: Vec<Cut> = Vec::new();
+        self.kept.push(c);
+        self.kept.retain(|k| {
+            let keep = big(k);
+            if !keep {
+                dropped.push(*k);
+            }
+            keep
+        });
+        dropped
+    }
+
+    /// The repetitions so far, in their order.
+    pub fn kept(&self) -> &[Cut] {
+        &self.kept
     }
 }
 
@@ -496,11 +580,12 @@ fn farthest(away: &[f64]) -> usize {
     best
 }
 
-/// Every repetition of `clip` (frames from its first), and the rest level learned from it.
+/// Every repetition of `clip` (frames from its first), and the rest level learned from it: none
+/// and no cut when no still moment was found.
 ///
 /// # Errors
-/// A bad configuration, or a clip shorter than the still moment.
-pub fn segment_clip(clip: &Clip, cfg: SegmentConfig) -> Result<(Vec<Cut>, Rest), Error> {
+/// A bad configuration.
+pub fn segment_clip(clip: &Clip, cfg: SegmentConfig) -> Result<(Vec<Cut>, Option<Rest>), Error> {
     let mut s = Segmenter::new(cfg, clip.fps())?;
     let mut cuts = Vec::new();
     let mut frame: Vec<Sample> = vec![[0.0; 3]; clip.joint_count()];
@@ -511,14 +596,7 @@ pub fn segment_clip(clip: &Clip, cfg: SegmentConfig) -> Result<(Vec<Cut>, Rest),
         cuts.extend(s.push(&frame, clip.kinds()));
     }
     cuts.extend(s.finish());
-    let rest = s.rest().ok_or_else(|| {
-        Error::new(format!(
-            "{:.2} s of motion: the segmenter learns the rest level over the first {} s",
-            clip.duration(),
-            cfg.still_s
-        ))
-    })?;
-    Ok((cuts, rest))
+    Ok((cuts, s.rest()))
 }
 
 #[cfg(test)]
@@ -564,6 +642,96 @@ mod tests {
             .collect();
         out.extend(s.finish());
         out
+    }
+
+    /// `n` frames of `at` with a deterministic jitter of up to `amp` on each axis.
+    fn jitter(at: Sample, amp: f32, n: usize, seed: &mut u32) -> Vec<Sample> {
+        let mut next = || {
+            *seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (*seed >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
+        };
+        (0..n)
+            .map(|_| {
+                [
+                    at[0] + amp * next(),
+                    at[1] + amp * next(),
+                    at[2] + amp * next(),
+                ]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_person_who_settles_lowers_the_rest_level_and_a_frozen_feed_does_not() {
+        let fps = 30.0;
+        let mut seed = 7;
+        // A restless first second and a half, then a settled one and a half, then strokes
+        // slower than the restless speed, on a faint jitter.
+        let mut f = jitter(HOME, 0.03, 45, &mut seed);
+        f.extend(jitter(HOME, 0.002, 45, &mut seed));
+        let quiet = f.len();
+        let cfg = SegmentConfig::default();
+        let mut s = Segmenter::new(cfg, fps).unwrap();
+        for x in &f {
+            assert_eq!(s.push(std::slice::from_ref(x), &[JointKind::Linear]), None);
+        }
+        let settled = s.rest().unwrap().level;
+        let mut first = Segmenter::new(cfg, fps).unwrap();
+        for x in &f[..45] {
+            first.push(std::slice::from_ref(x), &[JointKind::Linear]);
+        }
+        let restless = first.rest().unwrap().level;
+        assert!(settled < restless / 4.0, "{settled} against {restless}");
+        // Strokes a third as fast as the restless level: cut once settled.
+        let m = 36;
+        let mut strokes = Vec::new();
+        for _ in 0..3 {
+            for i in 0..m {
+                let u = i as f64 / m as f64;
+                let d = (restless / 3.0 / fps * m as f64 / 4.0)
+                    * (1.0 - (std::f64::consts::TAU * u).cos());
+                strokes.push([HOME[0] + d as f32, HOME[1], HOME[2]]);
+            }
+            strokes.extend(jitter(HOME, 0.002, 30, &mut seed));
+        }
+        let cuts: Vec<Cut> = strokes
+            .iter()
+            .filter_map(|x| s.push(std::slice::from_ref(x), &[JointKind::Linear]))
+            .collect();
+        assert_eq!(cuts.len(), 3, "{cuts:?}");
+        for (k, c) in cuts.iter().enumerate() {
+            assert!(c.start.abs_diff(quiet + k * (m + 30)) <= 4, "{k}: {c:?}");
+        }
+        // Two seconds of one repeated frame (no speed at all) leave the level as it was.
+        let level = s.rest().unwrap().level;
+        for _ in 0..60 {
+            assert_eq!(s.push(&[HOME], &[JointKind::Linear]), None);
+        }
+        assert_eq!(s.rest().unwrap().level, level);
+    }
+
+    fn cut(start: usize, reach: f64) -> Cut {
+        Cut {
+            start,
+            end: start + 30,
+            apex: start + 15,
+            reach,
+        }
+    }
+
+    #[test]
+    fn a_movement_that_reaches_under_half_the_largest_is_not_a_repetition() {
+        let mut r = Repetitions::new(&SegmentConfig::default());
+        // A fidget first: kept until a repetition outreaches it.
+        assert!(r.offer(cut(0, 1.0)).is_empty());
+        assert_eq!(r.offer(cut(40, 4.0)), vec![cut(0, 1.0)]);
+        assert!(r.offer(cut(80, 2.5)).is_empty());
+        assert_eq!(r.offer(cut(120, 1.9)), vec![cut(120, 1.9)]);
+        assert_eq!(r.kept(), &[cut(40, 4.0), cut(80, 2.5)]);
+        // A larger one drops those it outreaches, and not a non-finite reach's neighbours.
+        assert_eq!(r.offer(cut(160, 6.0)), vec![cut(80, 2.5)]);
+        assert_eq!(r.offer(cut(200, f64::NAN)).len(), 1);
+        assert_eq!(r.kept(), &[cut(40, 4.0), cut(160, 6.0)]);
     }
 
     #[test]

@@ -56,7 +56,7 @@ use crate::io::formats::csv::CsvReader;
 use crate::io::formats::{open_stream, FormatError, Layout, MotionStream, StreamFrame};
 use crate::io::serial::{SerialConfig, SerialCounters, SerialLines};
 use crate::motion::Clip;
-use crate::spotting::segment::{Cut, SegmentConfig, Segmenter};
+use crate::spotting::segment::{Cut, Repetitions, SegmentConfig, Segmenter};
 
 /// Arguments of `templates record`.
 #[derive(Debug, Args)]
@@ -396,6 +396,7 @@ pub fn record(
     let mut frame = StreamFrame::default();
     let mut phase = Phase::Still;
     let mut cuts: Vec<(Cut, String)> = Vec::new();
+    let mut reps = Repetitions::new(&cfg);
     let mut done_in: Vec<u32> = vec![0; plan.len()];
     let mut ticks = 0u32;
     let secs = |f: usize| f as f64 / fps;
@@ -460,16 +461,29 @@ pub fn record(
                 }
                 if let Some(c) = cut {
                     let (name, n) = &plan[g];
-                    done_in[g] += 1;
-                    say(format!(
-                        "{name} {}/{n}: {:.2}-{:.2} s ({:.2} s)",
-                        done_in[g],
-                        secs(c.start),
-                        secs(c.end),
-                        secs(c.end - c.start)
-                    ));
-                    cuts.push((c, name.clone()));
+                    let dropped = reps.offer(c);
+                    done_in[g] = reps.kept().len() as u32;
+                    for d in &dropped {
+                        say(format!(
+                            "{name}: the movement at {:.2}-{:.2} s reaches under {} of the \
+                             largest, not counted",
+                            secs(d.start),
+                            secs(d.end),
+                            cfg.reach_ratio
+                        ));
+                    }
+                    if !dropped.contains(&c) {
+                        say(format!(
+                            "{name} {}/{n}: {:.2}-{:.2} s ({:.2} s)",
+                            done_in[g],
+                            secs(c.start),
+                            secs(c.end),
+                            secs(c.end - c.start)
+                        ));
+                    }
                     if done_in[g] == *n {
+                        cuts.extend(reps.kept().iter().map(|k| (*k, name.clone())));
+                        reps = Repetitions::new(&cfg);
                         if g + 1 < plan.len() {
                             phase = start_gesture(g + 1, i + 1, &say);
                             if let Phase::Gesture { from, .. } = phase {
@@ -499,8 +513,11 @@ pub fn record(
     if ended {
         if let (Some(c), Phase::Gesture { g, from }) = (seg.finish(), &phase) {
             if c.start >= *from && done_in[*g] < plan[*g].1 {
-                done_in[*g] += 1;
-                cuts.push((c, plan[*g].0.clone()));
+                reps.offer(c);
+                done_in[*g] = reps.kept().len() as u32;
+                if done_in[*g] == plan[*g].1 {
+                    cuts.extend(reps.kept().iter().map(|k| (*k, plan[*g].0.clone())));
+                }
                 if done_in[*g] == plan[*g].1 && *g + 1 == plan.len() {
                     phase = Phase::Background {
                         from: c.end,
@@ -752,13 +769,14 @@ pub const END_SLACK: f64 = 0.3;
 /// The sources `templates record` would give for recordings of one gesture each: per file of
 /// `files`, its stretch up to halfway between its `k`-th and `(k + 1)`-th truth point (the
 /// user-dependent protocol's head, [`crate::spotting::decide::cut_after`]), its first `k`
-/// repetitions cut by the segmenter with `cfg`, labelled with the file's truth label; each
-/// example `[apex - before, apex + after]` around its cut's apex, from no earlier than the cut's
-/// start, as `templates record` builds with `templates build`'s defaults. Truth is used only to
-/// end each head and to name its gesture, and for the check.
+/// repetitions cut by the segmenter with `cfg` (fidgets dropped, [`Repetitions`]), labelled
+/// with the file's truth label; each example `[apex - before, apex + after]` around its cut's
+/// apex, from no earlier than the cut's start, as `templates record` builds with `templates
+/// build`'s defaults. Truth is used only to end each head and to name its gesture, and for the
+/// check.
 ///
 /// # Errors
-/// Reading a file, or a head too short for the still moment.
+/// Reading a file. A head with no still moment gives no cut (and counts as short).
 pub fn auto_sources(
     files: &[PathBuf],
     truth: &[crate::spotting::score::TruthPoint],
@@ -798,9 +816,16 @@ pub fn auto_sources(
         let head = clip
             .range(0, end.max(2))
             .map_err(|e| Error::new(e).context(base.clone()))?;
-        let (mut cuts, _) = crate::spotting::segment::segment_clip(&head, cfg)
+        let (cuts, _) = crate::spotting::segment::segment_clip(&head, cfg)
             .map_err(|e| e.context(base.clone()))?;
-        cuts.truncate(k);
+        let mut reps = crate::spotting::segment::Repetitions::new(&cfg);
+        for c in cuts {
+            if reps.kept().len() == k {
+                break;
+            }
+            reps.offer(c);
+        }
+        let cuts = reps.kept().to_vec();
         check.recordings += 1;
         if cuts.len() < k {
             check.short += 1;

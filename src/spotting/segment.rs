@@ -36,7 +36,11 @@
 //! farther from the burst's first pose than [`SegmentConfig::hold_ratio`] of the burst's largest
 //! distance from it so far, the person is holding the gesture's apex (the return is still to
 //! come) and the burst goes on, for at most [`SegmentConfig::hold_s`] of stillness (a gesture
-//! that ends elsewhere, a step or a turn, ends too). A burst shorter than
+//! that ends elsewhere, a step or a turn, ends too). A burst that ended so, away from its first
+//! pose, waits for the next: if that one ends back within the same fraction of the first
+//! burst's reach from its first pose, and the two fit in [`SegmentConfig::max_s`], they are one
+//! repetition (a stroke, a long hold, the return); otherwise each is its own, given once the
+//! next has ended or `max_s` from its start has passed at rest. A burst shorter than
 //! [`SegmentConfig::min_s`] is dropped (a twitch). A burst that reaches [`SegmentConfig::max_s`]
 //! ends at a rest, held pose or not; without a rest (repetitions performed back to back) it is
 //! cut at its slowest moment, the least smoothed speed at least `min_s` from either end, and the
@@ -54,7 +58,7 @@
 //! ([`Segmenter::push`]) and a cut comes back when it is decided. Non-finite samples count as no
 //! motion. Memory: the current burst's smoothed speeds and distances from its first pose (at
 //! most `max_s` of each), its first pose, the poses over the smoothing's delay, the
-//! smoothing window and the rest under way (at most `still_s`).
+//! smoothing window, the rest under way (at most `still_s`) and one held burst's first pose.
 
 use std::collections::VecDeque;
 
@@ -245,6 +249,12 @@ pub struct Segmenter {
     quiet_until: usize,
     /// The smoothed speeds of the rest under way, up to the still moment's length.
     calm: VecDeque<f64>,
+    /// The first pose of the burst that has just ended held, away from it.
+    held: Option<Vec<Sample>>,
+    /// A cut that ended held, waiting for its return, and its first pose.
+    pending: Option<(Cut, Vec<Sample>)>,
+    /// Cuts decided and not yet given.
+    out: VecDeque<Cut>,
 }
 
 /// Frames in `s` seconds at `fps`, at least 1.
@@ -294,6 +304,9 @@ impl Segmenter {
             rest: None,
             quiet_until: 0,
             calm: VecDeque::new(),
+            held: None,
+            pending: None,
+            out: VecDeque::new(),
         })
     }
 
@@ -369,7 +382,8 @@ impl Segmenter {
         }
         let i = self.index;
         self.index += 1;
-        self.step(i, smooth, has_speed, joints, kinds)
+        let raw = self.step(i, smooth, has_speed, joints, kinds);
+        self.merged(raw, joints, kinds)
     }
 
     fn step(
@@ -468,8 +482,11 @@ impl Segmenter {
                     let (a, b) = (*start, *start + len);
                     let apex = farthest(&away[..len]);
                     let reach = away.get(apex).copied().unwrap_or(0.0);
+                    // Ended away from its first pose by a hold: its return may be next.
+                    let held = (!back && !full).then(|| std::mem::take(home));
                     self.state = State::Resting;
                     let cut = self.shifted(a, b, apex, reach);
+                    self.held = held;
                     return (len >= min).then_some(cut);
                 }
                 if speeds.len() >= max {
@@ -493,8 +510,44 @@ impl Segmenter {
         }
     }
 
-    /// The end of the stream: the burst under way, if it is long enough.
-    pub fn finish(&mut self) -> Option<Cut> {
+    /// A cut that ended held waits for the next burst: if that burst brings the pose back near
+    /// the held cut's first pose, the two are one repetition (a stroke, a hold, a return).
+    fn merged(&mut self, raw: Option<Cut>, joints: &[Sample], kinds: &[JointKind]) -> Option<Cut> {
+        let max = frames(self.cfg.max_s, self.fps);
+        let held = self.held.take();
+        if let Some(c) = raw {
+            if let Some((p, home)) = self.pending.take() {
+                let back = displacement(&home, joints, kinds) <= self.cfg.hold_ratio * p.reach;
+                if back && c.end - p.start <= max {
+                    self.out.push_back(Cut {
+                        start: p.start,
+                        end: c.end,
+                        apex: p.apex,
+                        reach: p.reach,
+                    });
+                    return self.out.pop_front();
+                }
+                self.out.push_back(p);
+            }
+            match held {
+                Some(home) => self.pending = Some((c, home)),
+                None => self.out.push_back(c),
+            }
+        } else if let Some((p, _)) = &self.pending {
+            if !self.moving() && self.index.saturating_sub(p.start) > max {
+                if let Some((p, _)) = self.pending.take() {
+                    self.out.push_back(p);
+                }
+            }
+        }
+        self.out.pop_front()
+    }
+
+    /// The end of the stream: the cuts not yet given, then the burst under way if it is long
+    /// enough.
+    pub fn finish(&mut self) -> Vec<Cut> {
+        let mut out: Vec<Cut> = self.out.drain(..).collect();
+        out.extend(self.pending.take().map(|(p, _)| p));
         let State::Moving {
             start,
             speeds,
@@ -503,13 +556,15 @@ impl Segmenter {
             ..
         } = std::mem::replace(&mut self.state, State::Resting)
         else {
-            return None;
+            return out;
         };
         let len = speeds.len() - below;
         let apex = farthest(&away[..len]);
         let reach = away.get(apex).copied().unwrap_or(0.0);
-        (len >= frames(self.cfg.min_s, self.fps))
-            .then(|| self.shifted(start, start + len, apex, reach))
+        if len >= frames(self.cfg.min_s, self.fps) {
+            out.push(self.shifted(start, start + len, apex, reach));
+        }
+        out
     }
 
     /// A burst of smoothed frames `[a, b)` as frames of the stream: back by the smoothing's delay,
@@ -783,11 +838,39 @@ mod tests {
             ..SegmentConfig::default()
         };
         assert_eq!(run(&f, fps, any).len(), 4);
-        // A hold longer than hold_s ends the repetition away from its first pose.
+        // A hold longer than hold_s ends the burst away from its first pose; the move back that
+        // follows is the same repetition, decided when it ends.
         let long = out_hold_back(fps, 1.0, 0.6, 2.5, 1);
-        let cuts = run(&long, fps, SegmentConfig::default());
+        let mut s = Segmenter::new(SegmentConfig::default(), fps).unwrap();
+        let mut at = Vec::new();
+        for (i, x) in long.iter().enumerate() {
+            if let Some(c) = s.push(std::slice::from_ref(x), &[JointKind::Linear]) {
+                at.push((i, c));
+            }
+        }
+        assert!(s.finish().is_empty());
+        assert_eq!(at.len(), 1, "{at:?}");
+        let (i, c) = at[0];
+        assert!(c.start.abs_diff(30) <= 3, "{c:?}");
+        assert!(c.end.abs_diff(30 + 18 + 75 + 18) <= 3, "{c:?}");
+        assert!(c.apex.abs_diff(30 + 18) <= 3, "{c:?}");
+        assert!(i >= c.end, "given at {i}: {c:?}");
+        // Longer than the longest repetition, stroke and return are two.
+        let longer = out_hold_back(fps, 1.0, 0.6, 3.5, 1);
+        let cuts = run(&longer, fps, SegmentConfig::default());
         assert_eq!(cuts.len(), 2, "{cuts:?}");
         assert!(cuts[0].end.abs_diff(30 + 18) <= 3, "{cuts:?}");
+        // A move out, a hold, and a move farther out (no return): two cuts, the first given
+        // once the second has ended.
+        let mut on = out_hold_back(fps, 1.0, 0.6, 1.5, 1);
+        on.truncate(30 + 18 + 45);
+        let far = *on.last().unwrap();
+        on.extend((1..=18).map(|i| [far[0] + 0.5 * i as f32 / 18.0, far[1], far[2]]));
+        on.extend(std::iter::repeat_n(*on.last().unwrap(), 45));
+        let cuts = run(&on, fps, SegmentConfig::default());
+        assert_eq!(cuts.len(), 2, "{cuts:?}");
+        assert!(cuts[0].end.abs_diff(30 + 18) <= 3, "{cuts:?}");
+        assert!(cuts[1].start.abs_diff(30 + 18 + 45) <= 3, "{cuts:?}");
     }
 
     #[test]

@@ -495,9 +495,12 @@ pub fn record(
                                 "now {} s of ordinary movement (no gesture of the plan)",
                                 a.background
                             ));
+                            // From the repetition's end: a repetition that ended held is
+                            // given only once its return could have come.
+                            let from = c.end.min(i + 1);
                             phase = Phase::Background {
-                                from: i + 1,
-                                until: i + 1 + background_frames,
+                                from,
+                                until: from + background_frames,
                             };
                         }
                     }
@@ -511,7 +514,10 @@ pub fn record(
         }
     };
     if ended {
-        if let (Some(c), Phase::Gesture { g, from }) = (seg.finish(), &phase) {
+        for c in seg.finish() {
+            let Phase::Gesture { g, from } = &phase else {
+                break;
+            };
             if c.start >= *from && done_in[*g] < plan[*g].1 {
                 reps.offer(c);
                 done_in[*g] = reps.kept().len() as u32;

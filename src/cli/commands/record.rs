@@ -9,7 +9,8 @@
 //!    window: a person still moving is asked again to stand still).
 //! 2. Per gesture, in order: on a live stream a prompt and a countdown ([`RecordArgs::countdown`]
 //!    seconds of stream time, during which no repetition starts), then repetitions are cut until
-//!    its count is reached; each cut is reported on stderr as it is decided.
+//!    its count is reached; each cut is reported on stderr as it is decided, and so is a fidget
+//!    dropped ([`Repetitions`]: a cut that reaches under half as far as the gesture's largest).
 //! 3. A stretch of ordinary movement ([`RecordArgs::background`] seconds) after the last
 //!    repetition: the thresholds' negatives.
 //!

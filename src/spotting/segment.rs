@@ -44,7 +44,8 @@
 //! [`SegmentConfig::min_s`] is dropped (a twitch). A burst that reaches [`SegmentConfig::max_s`]
 //! ends at a rest, held pose or not; without a rest (repetitions performed back to back) it is
 //! cut at its slowest moment, the least smoothed speed at least `min_s` from either end, and the
-//! rest goes on as the next burst.
+//! rest goes on as the next burst (its reach measured from the pose at the cut, its end still
+//! back near the whole burst's first pose).
 //!
 //! # The apex
 //!
@@ -56,8 +57,8 @@
 //!
 //! Pure: no I/O, no clock; frames are pushed one at a time with their joints' kinds
 //! ([`Segmenter::push`]) and a cut comes back when it is decided. Non-finite samples count as no
-//! motion. Memory: the current burst's smoothed speeds and distances from its first pose (at
-//! most `max_s` of each), its first pose, the poses over the smoothing's delay, the
+//! motion. Memory: the current burst's smoothed speeds, distances from its first pose and poses
+//! (at most `max_s` of each), its first pose, the poses over the smoothing's delay, the
 //! smoothing window, the rest under way (at most `still_s`) and one held burst's first pose.
 
 use std::collections::VecDeque;
@@ -229,6 +230,10 @@ enum State {
         peak: f64,
         below: usize,
         home: Vec<Sample>,
+        /// The pose the cut starts from: `home`, or the pose at a split.
+        first: Vec<Sample>,
+        /// The poses of the frames from `start` on.
+        trail: Vec<Vec<Sample>>,
     },
 }
 
@@ -255,6 +260,8 @@ pub struct Segmenter {
     pending: Option<(Cut, Vec<Sample>)>,
     /// Cuts decided and not yet given.
     out: VecDeque<Cut>,
+    /// The joints' kinds of the last frame pushed.
+    kinds: Vec<JointKind>,
 }
 
 /// Frames in `s` seconds at `fps`, at least 1.
@@ -307,6 +314,7 @@ impl Segmenter {
             held: None,
             pending: None,
             out: VecDeque::new(),
+            kinds: Vec::new(),
         })
     }
 
@@ -341,16 +349,26 @@ impl Segmenter {
 
     /// Push the next frame (one sample per joint, `kinds` alike); a repetition when one ends.
     pub fn push(&mut self, joints: &[Sample], kinds: &[JointKind]) -> Option<Cut> {
+        if self.kinds.as_slice() != kinds {
+            self.kinds = kinds.to_vec();
+        }
         if joints.iter().all(|s| s.iter().all(|&x| x == 0.0)) {
             // No reading (a Kinect that has not found the skeleton sends zeros): not motion, not
             // rest; the speed starts again from the next reading. A burst under way holds its
             // last values over it, so that its frames stay the stream's.
             self.prev = None;
             self.index += 1;
-            if let State::Moving { speeds, away, .. } = &mut self.state {
-                if let (Some(&v), Some(&d)) = (speeds.last(), away.last()) {
+            if let State::Moving {
+                speeds,
+                away,
+                trail,
+                ..
+            } = &mut self.state
+            {
+                if let (Some(&v), Some(&d), Some(p)) = (speeds.last(), away.last(), trail.last()) {
                     speeds.push(v);
                     away.push(d);
+                    trail.push(p.clone());
                 }
             }
             return None;
@@ -395,6 +413,7 @@ impl Segmenter {
         kinds: &[JointKind],
     ) -> Option<Cut> {
         let still = frames(self.cfg.still_s, self.fps);
+        let lag = self.lag();
         match &mut self.state {
             State::Learning(v) => {
                 // The still moment counts from the first reading; its first frame has no speed.
@@ -444,7 +463,9 @@ impl Segmenter {
                         away: vec![away],
                         peak: away,
                         below: 0,
+                        first: home.clone(),
                         home,
+                        trail: vec![joints.to_vec()],
                     };
                 }
                 None
@@ -456,9 +477,12 @@ impl Segmenter {
                 peak,
                 below,
                 home,
+                first,
+                trail,
             } => {
                 let level = self.rest.map_or(0.0, |r| r.level);
                 speeds.push(smooth);
+                trail.push(joints.to_vec());
                 let now = displacement(home, joints, kinds);
                 away.push(now);
                 *peak = peak.max(now);
@@ -481,7 +505,7 @@ impl Segmenter {
                     let len = speeds.len() - *below;
                     let (a, b) = (*start, *start + len);
                     let apex = farthest(&away[..len]);
-                    let reach = away.get(apex).copied().unwrap_or(0.0);
+                    let reach = displacement(first, &trail[apex], kinds);
                     // Ended away from its first pose by a hold: its return may be next.
                     let held = (!back && !full).then(|| std::mem::take(home));
                     self.state = State::Resting;
@@ -498,10 +522,15 @@ impl Segmenter {
                         .unwrap_or(speeds.len() / 2);
                     let (a, b) = (*start, *start + split);
                     let apex = farthest(&away[..split]);
-                    let reach = away.get(apex).copied().unwrap_or(0.0);
+                    let reach = displacement(first, &trail[apex], kinds);
+                    // The rest starts from the pose at the split (poses lead the smoothed
+                    // speeds by the smoothing's delay, as at a burst's start); it ends, as the
+                    // whole burst would, back near the burst's first pose.
+                    *first = trail[split.saturating_sub(lag)].clone();
                     *start += split;
                     speeds.drain(..split);
                     away.drain(..split);
+                    trail.drain(..split);
                     *peak = away.iter().copied().fold(0.0, f64::max);
                     return Some(self.shifted(a, b, apex, reach));
                 }
@@ -553,6 +582,8 @@ impl Segmenter {
             speeds,
             away,
             below,
+            first,
+            trail,
             ..
         } = std::mem::replace(&mut self.state, State::Resting)
         else {
@@ -560,7 +591,7 @@ impl Segmenter {
         };
         let len = speeds.len() - below;
         let apex = farthest(&away[..len]);
-        let reach = away.get(apex).copied().unwrap_or(0.0);
+        let reach = displacement(&first, &trail[apex], &self.kinds);
         if len >= frames(self.cfg.min_s, self.fps) {
             out.push(self.shifted(start, start + len, apex, reach));
         }
@@ -763,6 +794,32 @@ mod tests {
             assert_eq!(s.push(&[HOME], &[JointKind::Linear]), None);
         }
         assert_eq!(s.rest().unwrap().level, level);
+    }
+
+    #[test]
+    fn the_rest_of_a_split_burst_reaches_from_where_it_was_split() {
+        let fps = 30.0;
+        // Out 0.5 in 0.6 s, then a wiggle out there for 4.5 s with no rest, then still.
+        let ease = |u: f64| 0.5 - 0.5 * (std::f64::consts::PI * u).cos();
+        let mut f = vec![HOME; 30];
+        f.extend((0..18).map(|i| [HOME[0] + (0.5 * ease(i as f64 / 18.0)) as f32, HOME[1], 0.0]));
+        f.extend((0..135).map(|i| {
+            let w = 0.03 * (std::f64::consts::TAU * 2.0 * i as f64 / fps).sin();
+            [HOME[0] + 0.5, HOME[1] + w as f32, 0.0]
+        }));
+        f.extend(std::iter::repeat_n([HOME[0] + 0.5, HOME[1], 0.0], 45));
+        let cuts = run(&f, fps, SegmentConfig::default());
+        // The move out, then the wiggle in pieces, each measured from where it starts (from the
+        // burst's first pose, each would reach as far as the move out).
+        assert!(cuts.len() >= 2, "{cuts:?}");
+        assert!((cuts[0].reach - 0.5).abs() < 0.05, "{cuts:?}");
+        assert!(cuts[1..].iter().all(|c| c.reach < 0.1), "{cuts:?}");
+        // As a gesture's repetitions, the wiggle is no repetition.
+        let mut r = Repetitions::new(&SegmentConfig::default());
+        for c in &cuts {
+            r.offer(*c);
+        }
+        assert_eq!(r.kept(), &cuts[..1]);
     }
 
     fn cut(start: usize, reach: f64) -> Cut {

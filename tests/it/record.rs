@@ -345,9 +345,10 @@ fn automatic_cuts_of_the_msrc12_user_protocol_heads() {
         cuts["hits"].as_u64().unwrap(),
     );
     // One cut per example asked for at most (70 recordings, 2 each), most of them found, and
-    // most of those around their truth point.
-    assert!((100..=140).contains(&n), "{v}");
-    assert!(hits * 10 >= n * 7, "{v}");
+    // most of those around their truth point (114 of 131 when measured); the trigger built from
+    // them at 0.724 when measured, against 0.864 from the truth points.
+    assert!((110..=140).contains(&n), "{v}");
+    assert!(hits * 100 >= n * 82, "{v}");
     let f1 = v["macro"]["f1"].as_f64().unwrap();
-    assert!(f1 > 0.5, "{v}");
+    assert!(f1 > 0.65, "{v}");
 }

@@ -16,6 +16,55 @@ pub fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_morphmatch"))
 }
 
+/// Wait for `child` as `wait_with_output` does, for at most `secs` seconds: past that it is
+/// killed and the test fails with what it wrote to stderr (a session that waits for frames that
+/// never come fails instead of hanging).
+pub fn wait_at_most(mut child: std::process::Child, secs: u64) -> std::process::Output {
+    use std::io::Read;
+    let drain = |r: Option<Box<dyn Read + Send>>| {
+        std::thread::spawn(move || {
+            let mut v = Vec::new();
+            if let Some(mut r) = r {
+                let _ = r.read_to_end(&mut v);
+            }
+            v
+        })
+    };
+    let out = drain(
+        child
+            .stdout
+            .take()
+            .map(|r| Box::new(r) as Box<dyn Read + Send>),
+    );
+    let err = drain(
+        child
+            .stderr
+            .take()
+            .map(|r| Box::new(r) as Box<dyn Read + Send>),
+    );
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(secs);
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if std::time::Instant::now() >= until {
+            let _ = child.kill();
+            let _ = child.wait();
+            let err = err.join().unwrap_or_default();
+            panic!(
+                "still running after {secs} s, killed; its stderr:\n{}",
+                String::from_utf8_lossy(&err)
+            );
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    std::process::Output {
+        status,
+        stdout: out.join().unwrap_or_default(),
+        stderr: err.join().unwrap_or_default(),
+    }
+}
+
 /// A file or folder of the bundled data (`data/`): `cmu-demo/`, `demo/`, `asf-amc/cmu-walk/`,
 /// `mocap6/`.
 pub fn bundled(rel: &str) -> PathBuf {

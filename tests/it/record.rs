@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Output, Stdio};
 
-use crate::fixtures::{bin, bundled, fresh_dir, pty_pair, shared};
+use crate::fixtures::{bin, bundled, fresh_dir, pty_pair, shared, wait_at_most};
 
 fn session() -> PathBuf {
     bundled("record/session.csv")
@@ -252,7 +252,7 @@ fn standard_input_is_live_with_prompts_a_countdown_and_a_bad_line_skipped() {
             }
         }
     });
-    let out = child.wait_with_output().unwrap();
+    let out = wait_at_most(child, 300);
     let _ = writer.join();
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(out.status.success(), "{err}");
@@ -299,7 +299,7 @@ fn a_session_over_a_serial_port_makes_a_pack_that_fires_on_a_third_repetition() 
         }
         board
     });
-    let out = child.wait_with_output().unwrap();
+    let out = wait_at_most(child, 300);
     drop(held);
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(out.status.success(), "{err}");

@@ -338,12 +338,16 @@ impl Segmenter {
         frames(self.cfg.smooth_s, self.fps) / 2
     }
 
-    /// Drop the burst under way, if any, and start none before frame `frame` (a countdown:
-    /// the person gets ready).
+    /// Drop the burst under way and the cuts not yet given, if any, and start none before frame
+    /// `frame` (a countdown: the person gets ready).
     pub fn resume_at(&mut self, frame: usize) {
         if matches!(self.state, State::Moving { .. }) {
             self.state = State::Resting;
         }
+        // Cuts decided and not yet given, and one waiting for its return, are of before.
+        self.out.clear();
+        self.pending = None;
+        self.held = None;
         self.quiet_until = frame;
     }
 
@@ -990,6 +994,18 @@ mod tests {
         }
         assert_eq!(cuts.len(), 1, "{cuts:?}");
         assert!(cuts[0].start >= 90 - 3);
+        // A move out held past hold_s waits for its return; a countdown then drops it.
+        let f = out_hold_back(fps, 1.0, 0.6, 2.5, 1);
+        let mut s = Segmenter::new(SegmentConfig::default(), fps).unwrap();
+        let mut cuts = Vec::new();
+        for (i, x) in f.iter().enumerate() {
+            if i == 100 {
+                s.resume_at(f.len());
+            }
+            cuts.extend(s.push(std::slice::from_ref(x), &[JointKind::Linear]));
+        }
+        cuts.extend(s.finish());
+        assert!(cuts.is_empty(), "{cuts:?}");
     }
 
     #[test]

@@ -232,8 +232,9 @@ enum State {
         home: Vec<Sample>,
         /// The pose the cut starts from: `home`, or the pose at a split.
         first: Vec<Sample>,
-        /// The poses of the frames from `start` on.
-        trail: Vec<Vec<Sample>>,
+        /// The poses of the frames from `start` on, one after the other (a pose is as many
+        /// samples as `first`).
+        trail: Vec<Sample>,
     },
 }
 
@@ -254,14 +255,10 @@ pub struct Segmenter {
     quiet_until: usize,
     /// The smoothed speeds of the rest under way, up to the still moment's length.
     calm: VecDeque<f64>,
-    /// The first pose of the burst that has just ended held, away from it.
-    held: Option<Vec<Sample>>,
     /// A cut that ended held, waiting for its return, and its first pose.
     pending: Option<(Cut, Vec<Sample>)>,
     /// Cuts decided and not yet given.
     out: VecDeque<Cut>,
-    /// The joints' kinds of the last frame pushed.
-    kinds: Vec<JointKind>,
 }
 
 /// Frames in `s` seconds at `fps`, at least 1.
@@ -311,10 +308,8 @@ impl Segmenter {
             rest: None,
             quiet_until: 0,
             calm: VecDeque::new(),
-            held: None,
             pending: None,
             out: VecDeque::new(),
-            kinds: Vec::new(),
         })
     }
 
@@ -347,15 +342,11 @@ impl Segmenter {
         // Cuts decided and not yet given, and one waiting for its return, are of before.
         self.out.clear();
         self.pending = None;
-        self.held = None;
         self.quiet_until = frame;
     }
 
     /// Push the next frame (one sample per joint, `kinds` alike); a repetition when one ends.
     pub fn push(&mut self, joints: &[Sample], kinds: &[JointKind]) -> Option<Cut> {
-        if self.kinds.as_slice() != kinds {
-            self.kinds = kinds.to_vec();
-        }
         if joints.iter().all(|s| s.iter().all(|&x| x == 0.0)) {
             // No reading (a Kinect that has not found the skeleton sends zeros): not motion, not
             // rest; the speed starts again from the next reading. A burst under way holds its
@@ -369,10 +360,11 @@ impl Segmenter {
                 ..
             } = &mut self.state
             {
-                if let (Some(&v), Some(&d), Some(p)) = (speeds.last(), away.last(), trail.last()) {
+                if let (Some(&v), Some(&d)) = (speeds.last(), away.last()) {
                     speeds.push(v);
                     away.push(d);
-                    trail.push(p.clone());
+                    let n = trail.len();
+                    trail.extend_from_within(n - joints.len().min(n)..);
                 }
             }
             return None;
@@ -408,6 +400,7 @@ impl Segmenter {
         self.merged(raw, joints, kinds)
     }
 
+    /// The frame's cut, if one ended, and its first pose when it ended held away from it.
     fn step(
         &mut self,
         i: usize,
@@ -415,7 +408,7 @@ impl Segmenter {
         has_speed: bool,
         joints: &[Sample],
         kinds: &[JointKind],
-    ) -> Option<Cut> {
+    ) -> Option<(Cut, Option<Vec<Sample>>)> {
         let still = frames(self.cfg.still_s, self.fps);
         let lag = self.lag();
         match &mut self.state {
@@ -469,7 +462,7 @@ impl Segmenter {
                         below: 0,
                         first: home.clone(),
                         home,
-                        trail: vec![joints.to_vec()],
+                        trail: joints.to_vec(),
                     };
                 }
                 None
@@ -486,7 +479,7 @@ impl Segmenter {
             } => {
                 let level = self.rest.map_or(0.0, |r| r.level);
                 speeds.push(smooth);
-                trail.push(joints.to_vec());
+                trail.extend_from_slice(joints);
                 let now = displacement(home, joints, kinds);
                 away.push(now);
                 *peak = peak.max(now);
@@ -509,13 +502,12 @@ impl Segmenter {
                     let len = speeds.len() - *below;
                     let (a, b) = (*start, *start + len);
                     let apex = farthest(&away[..len]);
-                    let reach = displacement(first, &trail[apex], kinds);
+                    let reach = displacement(first, pose(trail, apex, first.len()), kinds);
                     // Ended away from its first pose by a hold: its return may be next.
                     let held = (!back && !full).then(|| std::mem::take(home));
                     self.state = State::Resting;
                     let cut = self.shifted(a, b, apex, reach);
-                    self.held = held;
-                    return (len >= min).then_some(cut);
+                    return (len >= min).then_some((cut, held));
                 }
                 if speeds.len() >= max {
                     // Back-to-back repetitions: cut at the slowest moment.
@@ -526,17 +518,18 @@ impl Segmenter {
                         .unwrap_or(speeds.len() / 2);
                     let (a, b) = (*start, *start + split);
                     let apex = farthest(&away[..split]);
-                    let reach = displacement(first, &trail[apex], kinds);
+                    let n = first.len();
+                    let reach = displacement(first, pose(trail, apex, n), kinds);
                     // The rest starts from the pose at the split (poses lead the smoothed
                     // speeds by the smoothing's delay, as at a burst's start); it ends, as the
                     // whole burst would, back near the burst's first pose.
-                    *first = trail[split.saturating_sub(lag)].clone();
+                    *first = pose(trail, split.saturating_sub(lag), n).to_vec();
                     *start += split;
                     speeds.drain(..split);
                     away.drain(..split);
-                    trail.drain(..split);
+                    trail.drain(..(split * n).min(trail.len()));
                     *peak = away.iter().copied().fold(0.0, f64::max);
-                    return Some(self.shifted(a, b, apex, reach));
+                    return Some((self.shifted(a, b, apex, reach), None));
                 }
                 None
             }
@@ -545,10 +538,14 @@ impl Segmenter {
 
     /// A cut that ended held waits for the next burst: if that burst brings the pose back near
     /// the held cut's first pose, the two are one repetition (a stroke, a hold, a return).
-    fn merged(&mut self, raw: Option<Cut>, joints: &[Sample], kinds: &[JointKind]) -> Option<Cut> {
+    fn merged(
+        &mut self,
+        raw: Option<(Cut, Option<Vec<Sample>>)>,
+        joints: &[Sample],
+        kinds: &[JointKind],
+    ) -> Option<Cut> {
         let max = frames(self.cfg.max_s, self.fps);
-        let held = self.held.take();
-        if let Some(c) = raw {
+        if let Some((c, held)) = raw {
             if let Some((p, home)) = self.pending.take() {
                 let back = displacement(&home, joints, kinds) <= self.cfg.hold_ratio * p.reach;
                 if back && c.end - p.start <= max {
@@ -577,8 +574,8 @@ impl Segmenter {
     }
 
     /// The end of the stream: the cuts not yet given, then the burst under way if it is long
-    /// enough.
-    pub fn finish(&mut self) -> Vec<Cut> {
+    /// enough (`kinds` as pushed).
+    pub fn finish(&mut self, kinds: &[JointKind]) -> Vec<Cut> {
         let mut out: Vec<Cut> = self.out.drain(..).collect();
         out.extend(self.pending.take().map(|(p, _)| p));
         let State::Moving {
@@ -595,7 +592,7 @@ impl Segmenter {
         };
         let len = speeds.len() - below;
         let apex = farthest(&away[..len]);
-        let reach = displacement(&first, &trail[apex], &self.kinds);
+        let reach = displacement(&first, pose(&trail, apex, first.len()), kinds);
         if len >= frames(self.cfg.min_s, self.fps) {
             out.push(self.shifted(start, start + len, apex, reach));
         }
@@ -659,6 +656,12 @@ impl Repetitions {
     }
 }
 
+/// The `i`-th pose of `n` samples of `trail` (the last when past its end, none when empty).
+fn pose(trail: &[Sample], i: usize, n: usize) -> &[Sample] {
+    let i = i.min((trail.len() / n.max(1)).saturating_sub(1));
+    &trail[(i * n).min(trail.len())..((i + 1) * n).min(trail.len())]
+}
+
 /// The index of the largest of `away` (the first of equals; 0 for none).
 fn farthest(away: &[f64]) -> usize {
     let mut best = 0;
@@ -685,7 +688,7 @@ pub fn segment_clip(clip: &Clip, cfg: SegmentConfig) -> Result<(Vec<Cut>, Option
         }
         cuts.extend(s.push(&frame, clip.kinds()));
     }
-    cuts.extend(s.finish());
+    cuts.extend(s.finish(clip.kinds()));
     Ok((cuts, s.rest()))
 }
 
@@ -730,7 +733,7 @@ mod tests {
             .iter()
             .filter_map(|f| s.push(std::slice::from_ref(f), &[JointKind::Linear]))
             .collect();
-        out.extend(s.finish());
+        out.extend(s.finish(&[JointKind::Linear]));
         out
     }
 
@@ -909,7 +912,7 @@ mod tests {
                 at.push((i, c));
             }
         }
-        assert!(s.finish().is_empty());
+        assert!(s.finish(&[JointKind::Linear]).is_empty());
         assert_eq!(at.len(), 1, "{at:?}");
         let (i, c) = at[0];
         assert!(c.start.abs_diff(30) <= 3, "{c:?}");
@@ -1004,7 +1007,7 @@ mod tests {
             }
             cuts.extend(s.push(std::slice::from_ref(x), &[JointKind::Linear]));
         }
-        cuts.extend(s.finish());
+        cuts.extend(s.finish(&[JointKind::Linear]));
         assert!(cuts.is_empty(), "{cuts:?}");
     }
 

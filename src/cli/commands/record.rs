@@ -515,7 +515,7 @@ pub fn record(
         }
     };
     if ended {
-        for c in seg.finish() {
+        for c in seg.finish(&kinds) {
             let Phase::Gesture { g, from } = &phase else {
                 break;
             };
